@@ -1,0 +1,503 @@
+"""Timoshenko Beam Bonded-contact Model (TBBM), spec sections 1-4.
+
+A 12-dof Timoshenko beam between particle centres, defined by six stiffness
+scalars per bond computed once at creation. Two formulations:
+
+``"corotational"`` (default)
+    Total formulation: the deformation is measured from the current against
+    the initial configuration through a co-rotated frame (chord axis, mean
+    end rotation). Valid for large rotations, no drift, frame-invariant.
+``"incremental"``
+    The thesis' scheme: each step the end displacement and rotation
+    increments are turned into the bond's local frame and ``dF = K du`` is
+    added to the stored local forces. The local frame is carried from step to
+    step by the smallest rotation mapping the old axis onto the new one plus
+    the mean axial spin, so it never jumps (the thesis' "cross with global Z"
+    rule does, near vertical bonds). The axial force is taken from the total
+    length change, which is exact and does not drift.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ..quaternion import (
+    norm,
+    qconj,
+    qexp,
+    qfrom_two_vectors,
+    qlog,
+    qmul,
+    qnormalize,
+    qpow_half,
+    qrotate,
+    qrotate_inv,
+    scale,
+    sub,
+)
+from ..validation import check_positive, check_range
+from .base import BondedLaw
+from .strengths import draw_strengths
+
+FORMULATIONS = ("corotational", "incremental")
+SHEAR_STRESS = {"uniform": 1.0, "peak": 4.0 / 3.0}
+_E1 = (1.0, 0.0, 0.0)
+
+
+# --------------------------------------------------------------------------- geometry
+def section_properties(rb: np.ndarray):
+    """Area, second moment (both axes) and polar moment of circular sections."""
+    area = np.pi * rb**2
+    inertia = np.pi * rb**4 / 4.0
+    polar = np.pi * rb**4 / 2.0
+    return area, inertia, polar
+
+
+def stiffness_scalars(E, nu, rb, L, shear_factor):
+    """The six TBBM stiffness scalars ``[k_ax, k_to, k1, k2, k3, k4]`` per bond, (n, 6).
+
+    Units: N/m for ``k_ax``, ``k1``; N for ``k2``; N m/rad for ``k_to``, ``k3``, ``k4``.
+    """
+    area, inertia, polar = section_properties(rb)
+    G = E / (2.0 * (1.0 + nu))
+    phi = 12.0 * E * inertia * shear_factor / (G * area * L**2)
+    k = np.empty((np.size(L), 6))
+    k[:, 0] = E * area / L
+    k[:, 1] = G * polar / L
+    k[:, 2] = 12.0 * E * inertia / ((1.0 + phi) * L**3)
+    k[:, 3] = 6.0 * E * inertia / ((1.0 + phi) * L**2)
+    k[:, 4] = (4.0 + phi) * E * inertia / ((1.0 + phi) * L)
+    k[:, 5] = (2.0 - phi) * E * inertia / ((1.0 + phi) * L)
+    return k, phi
+
+
+# --------------------------------------------------------------------------- kernels
+@nb.njit(cache=True, inline="always")
+def _failure_mode(f, A, I, J, rb, tau_factor, sc, st, ss):
+    """0 if the bond holds, else 1 compression, 2 tension, 3 shear (largest ratio wins)."""
+    sN = f[6] / A
+    sMa = rb * math.sqrt(f[4] * f[4] + f[5] * f[5]) / I
+    sMb = rb * math.sqrt(f[10] * f[10] + f[11] * f[11]) / I
+    s_t = max(sN + sMa, sN + sMb)
+    s_c = -min(sN - sMa, sN - sMb)
+    tau = tau_factor * math.sqrt(f[1] * f[1] + f[2] * f[2]) / A + abs(f[3]) * rb / J
+    mode = 0
+    worst = 0.0
+    if s_c > sc:
+        mode, worst = 1, s_c / sc
+    if s_t > st and s_t / st > worst:
+        mode, worst = 2, s_t / st
+    if tau > ss and tau / ss > worst:
+        mode = 3
+    return mode
+
+
+@nb.njit(cache=True, inline="always")
+def _write_out(out, b, q, f):
+    """Restoring forces on both particles: ``-F`` turned into the global frame."""
+    fa = qrotate(q, (f[0], f[1], f[2]))
+    ma = qrotate(q, (f[3], f[4], f[5]))
+    fb = qrotate(q, (f[6], f[7], f[8]))
+    mb = qrotate(q, (f[9], f[10], f[11]))
+    for k in range(3):
+        out[b, k] = -fa[k]
+        out[b, 3 + k] = -ma[k]
+        out[b, 6 + k] = -fb[k]
+        out[b, 9 + k] = -mb[k]
+
+
+@nb.njit(cache=True, inline="always")
+def _break(b, mode, intact, modes, break_step, step, out, floc):
+    intact[b] = False
+    modes[b] = mode
+    break_step[b] = step
+    for k in range(12):
+        out[b, k] = 0.0
+        floc[b, k] = 0.0
+    return 1
+
+
+def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
+                       intact, modes, break_step, step, floc, out):
+    nbond = bi.shape[0]
+    nbroken = 0
+    for b in nb.prange(nbond):
+        if not intact[b]:
+            continue
+        a = bi[b]
+        c = bj[b]
+        ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
+                  (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
+        tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
+                  (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
+        qm = qmul(ta, qpow_half(qmul(qconj(ta), tb)))
+        chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
+        l = norm(chord)
+        x = scale(chord, 1.0 / l)
+        rr = qnormalize(qmul(qfrom_two_vectors(qrotate(qm, _E1), x), qm))
+        rrc = qconj(rr)
+        tha = qlog(qmul(rrc, ta))
+        thb = qlog(qmul(rrc, tb))
+        kax, kto, k3, k4 = k[b, 0], k[b, 1], k[b, 4], k[b, 5]
+        f = floc[b]
+        f[6] = kax * (l - L0[b])
+        f[0] = -f[6]
+        f[3] = kto * (tha[0] - thb[0])
+        f[9] = -f[3]
+        f[4] = k3 * tha[1] + k4 * thb[1]
+        f[10] = k4 * tha[1] + k3 * thb[1]
+        f[5] = k3 * tha[2] + k4 * thb[2]
+        f[11] = k4 * tha[2] + k3 * thb[2]
+        f[1] = (f[5] + f[11]) / l
+        f[7] = -f[1]
+        f[2] = -(f[4] + f[10]) / l
+        f[8] = -f[2]
+        mode = _failure_mode(f, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3], tau_factor,
+                             strength[b, 0], strength[b, 1], strength[b, 2])
+        if mode:
+            nbroken += _break(b, mode, intact, modes, break_step, step, out, floc)
+            continue
+        _write_out(out, b, rr, f)
+    return nbroken
+
+
+def _incremental_impl(bi, bj, pos, vel, omega, dt, L0, k, geom, strength, tau_factor, qf,
+                      fresh, intact, modes, break_step, step, floc, out):
+    nbond = bi.shape[0]
+    nbroken = 0
+    for b in nb.prange(nbond):
+        if not intact[b]:
+            continue
+        a = bi[b]
+        c = bj[b]
+        q = (qf[b, 0], qf[b, 1], qf[b, 2], qf[b, 3])
+        chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
+        l = norm(chord)
+        xnew = scale(chord, 1.0 / l)
+        f = floc[b]
+        kax, kto, k1, k2, k3, k4 = k[b, 0], k[b, 1], k[b, 2], k[b, 3], k[b, 4], k[b, 5]
+        if fresh[b]:
+            fresh[b] = False
+            spin = 0.0
+        else:
+            va = (vel[a, 0] * dt, vel[a, 1] * dt, vel[a, 2] * dt)
+            vb = (vel[c, 0] * dt, vel[c, 1] * dt, vel[c, 2] * dt)
+            wa = (omega[a, 0] * dt, omega[a, 1] * dt, omega[a, 2] * dt)
+            wb = (omega[c, 0] * dt, omega[c, 1] * dt, omega[c, 2] * dt)
+            dl = qrotate_inv(q, sub(va, vb))  # d_a - d_b, local
+            ta = qrotate_inv(q, wa)
+            tb = qrotate_inv(q, wb)
+            dy = dl[1]
+            dz = dl[2]
+            f[1] += k1 * dy + k2 * (ta[2] + tb[2])
+            f[5] += k2 * dy + k3 * ta[2] + k4 * tb[2]
+            f[11] += k2 * dy + k4 * ta[2] + k3 * tb[2]
+            f[2] += k1 * dz - k2 * (ta[1] + tb[1])
+            f[4] += -k2 * dz + k3 * ta[1] + k4 * tb[1]
+            f[10] += -k2 * dz + k4 * ta[1] + k3 * tb[1]
+            f[3] += kto * (ta[0] - tb[0])
+            spin = 0.5 * ((wa[0] + wb[0]) * xnew[0] + (wa[1] + wb[1]) * xnew[1]
+                          + (wa[2] + wb[2]) * xnew[2])
+        f[6] = kax * (l - L0[b])
+        f[0] = -f[6]
+        f[7] = -f[1]
+        f[8] = -f[2]
+        f[9] = -f[3]
+        # carry the frame: smallest rotation old axis -> new axis, then the mean spin
+        q = qmul(qfrom_two_vectors(qrotate(q, _E1), xnew), q)
+        if spin != 0.0:
+            q = qmul(qexp(scale(xnew, spin)), q)
+        q = qnormalize(q)
+        for m in range(4):
+            qf[b, m] = q[m]
+        mode = _failure_mode(f, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3], tau_factor,
+                             strength[b, 0], strength[b, 1], strength[b, 2])
+        if mode:
+            nbroken += _break(b, mode, intact, modes, break_step, step, out, floc)
+            continue
+        _write_out(out, b, q, f)
+    return nbroken
+
+
+_corot_serial = nb.njit(cache=True)(_corotational_impl)
+_corot_parallel = nb.njit(cache=True, parallel=True)(_corotational_impl)
+_incr_serial = nb.njit(cache=True)(_incremental_impl)
+_incr_parallel = nb.njit(cache=True, parallel=True)(_incremental_impl)
+
+#: bonds above which the parallel kernels are used (thread start-up dominates below)
+PARALLEL_THRESHOLD = 4096
+
+
+@nb.njit(cache=True)
+def _initial_frames(bi, bj, pos, quat, qframe, qea, qeb):
+    e1 = (1.0, 0.0, 0.0)
+    for b in range(bi.shape[0]):
+        a = bi[b]
+        c = bj[b]
+        chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
+        x = scale(chord, 1.0 / norm(chord))
+        q = qfrom_two_vectors(e1, x)
+        qa = qmul(qconj((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3])), q)
+        qb = qmul(qconj((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3])), q)
+        for m in range(4):
+            qframe[b, m] = q[m]
+            qea[b, m] = qa[m]
+            qeb[b, m] = qb[m]
+
+
+@nb.njit(cache=True)
+def _stiffness_triplets(bi, bj, k, rmat, rows, cols, vals):
+    """144 global stiffness entries per bond, ``T K_local T^T`` with T = diag(R, R, R, R)."""
+    kl = np.zeros((12, 12))
+    kg = np.empty((12, 12))
+    for b in range(bi.shape[0]):
+        kax, kto, k1, k2, k3, k4 = k[b, 0], k[b, 1], k[b, 2], k[b, 3], k[b, 4], k[b, 5]
+        kl[:, :] = 0.0
+        # rows: F_a (0-2), M_a (3-5), F_b (6-8), M_b (9-11); cols the same dofs
+        kl[0, 0] = kax
+        kl[0, 6] = -kax
+        kl[1, 1] = k1
+        kl[1, 7] = -k1
+        kl[1, 5] = k2
+        kl[1, 11] = k2
+        kl[2, 2] = k1
+        kl[2, 8] = -k1
+        kl[2, 4] = -k2
+        kl[2, 10] = -k2
+        kl[3, 3] = kto
+        kl[3, 9] = -kto
+        kl[4, 2] = -k2
+        kl[4, 8] = k2
+        kl[4, 4] = k3
+        kl[4, 10] = k4
+        kl[5, 1] = k2
+        kl[5, 7] = -k2
+        kl[5, 5] = k3
+        kl[5, 11] = k4
+        for c in range(12):
+            kl[6, c] = -kl[0, c]
+            kl[7, c] = -kl[1, c]
+            kl[8, c] = -kl[2, c]
+            kl[9, c] = -kl[3, c]
+        kl[10, 2] = -k2
+        kl[10, 8] = k2
+        kl[10, 4] = k4
+        kl[10, 10] = k3
+        kl[11, 1] = k2
+        kl[11, 7] = -k2
+        kl[11, 5] = k4
+        kl[11, 11] = k3
+        r = rmat[b]
+        for bi_ in range(4):
+            for bj_ in range(4):
+                for p in range(3):
+                    for q in range(3):
+                        s = 0.0
+                        for m in range(3):
+                            for n in range(3):
+                                s += r[p, m] * kl[3 * bi_ + m, 3 * bj_ + n] * r[q, n]
+                        kg[3 * bi_ + p, 3 * bj_ + q] = s
+        dofs = np.empty(12, np.int64)
+        for m in range(6):
+            dofs[m] = 6 * bi[b] + m
+            dofs[6 + m] = 6 * bj[b] + m
+        base = 144 * b
+        for p in range(12):
+            for q in range(12):
+                rows[base + 12 * p + q] = dofs[p]
+                cols[base + 12 * p + q] = dofs[q]
+                vals[base + 12 * p + q] = kg[p, q]
+
+
+# --------------------------------------------------------------------------- the law
+class TimoshenkoBond(BondedLaw):
+    """TBBM bond law (spec sections 1-4).
+
+    Parameters (SI units; scalars or one value per bond):
+
+    E, nu
+        Bond Young's modulus (Pa, > 0) and Poisson's ratio (-1 < nu < 0.5).
+    radius_multiplier
+        ``lambda`` in ``r_b = lambda min(r_A, r_B)`` (> 0), used unless
+        ``radius`` (m) gives the bond radius explicitly.
+    shear_factor
+        Shear form factor ``f_s`` (> 0), 10/9 in the thesis.
+    strength
+        Mean compressive, tensile and shear strengths ``(S_C, S_T, S_S)`` (Pa);
+        ``inf`` (default) makes the bond unbreakable in that mode.
+    cov
+        Coefficients of variation ``(cov_C, cov_T, cov_S)`` (>= 0).
+    seed
+        Seed of the strength draw.
+    formulation
+        ``"corotational"`` or ``"incremental"`` (see module docstring).
+    shear_stress
+        ``"uniform"`` (V/A, the thesis) or ``"peak"`` (4/3 V/A).
+    """
+
+    name = "timoshenko"
+
+    def __init__(self, E, nu, *, radius_multiplier=1.0, radius=None, shear_factor=10.0 / 9.0,
+                 strength=(np.inf, np.inf, np.inf), cov=(0.0, 0.0, 0.0), seed: int | None = 0,
+                 formulation: str = "corotational", shear_stress: str = "uniform",
+                 breakable: bool = True):
+        self.E = check_positive("E (bond Young's modulus)", E)
+        self.nu = check_range("nu (bond Poisson's ratio)", nu, -1.0, 0.5,
+                              low_inclusive=False, high_inclusive=False)
+        self.radius_multiplier = check_positive("radius_multiplier (lambda)", radius_multiplier)
+        self.radius = None if radius is None else check_positive("bond radius", radius)
+        self.shear_factor = float(check_positive("shear_factor", shear_factor))
+        if formulation not in FORMULATIONS:
+            raise ValueError(f"formulation = {formulation!r} is not one of {FORMULATIONS}")
+        if shear_stress not in SHEAR_STRESS:
+            raise ValueError(f"shear_stress = {shear_stress!r} is not one of {tuple(SHEAR_STRESS)}")
+        self.formulation = formulation
+        self.tau_factor = SHEAR_STRESS[shear_stress]
+        self.strength_mean = tuple(float(s) for s in strength)
+        self.cov = tuple(float(c) for c in cov)
+        self.seed = seed
+        self.breakable = breakable
+        draw_strengths(1, self.strength_mean, self.cov, seed)  # validate now
+
+    # ------------------------------------------------------------------ setup
+    def setup(self, state) -> None:
+        nb_ = self.n_bonds
+        i, j = self.i, self.j
+        chord = state.pos[j] - state.pos[i]
+        self.L0 = np.linalg.norm(chord, axis=1)
+        if np.any(self.L0 <= 0.0):
+            k = int(np.flatnonzero(self.L0 <= 0)[0])
+            raise ValueError(f"bond {k} has zero length: particles {i[k]} and {j[k]} coincide")
+        if self.radius is not None:
+            rb = np.broadcast_to(self.radius, (nb_,)).astype(float)
+        else:
+            rmin = np.minimum(state.radius[i], state.radius[j])
+            rb = np.broadcast_to(self.radius_multiplier, (nb_,)) * rmin
+        self.rb = np.ascontiguousarray(rb, dtype=float)
+        E = np.broadcast_to(self.E, (nb_,)).astype(float)
+        nu = np.broadcast_to(self.nu, (nb_,)).astype(float)
+        self.k, self.phi = stiffness_scalars(E, nu, self.rb, self.L0, self.shear_factor)
+        area, inertia, polar = section_properties(self.rb)
+        self.geom = np.ascontiguousarray(np.column_stack([area, inertia, polar, self.rb]))
+        if self.breakable:
+            self.strength = draw_strengths(nb_, self.strength_mean, self.cov, self.seed)
+        else:
+            self.strength = np.full((nb_, 3), np.inf)
+        self.qframe = np.zeros((nb_, 4))
+        self.qea = np.zeros((nb_, 4))
+        self.qeb = np.zeros((nb_, 4))
+        _initial_frames(i, j, state.pos, state.quat, self.qframe, self.qea, self.qeb)
+        self.floc = np.zeros((nb_, 12))
+        self.fresh = np.ones(nb_, bool)
+
+    # ------------------------------------------------------------------ step
+    def compute(self, state, dt: float, step: int, time: float) -> int:
+        par = self.n_bonds >= PARALLEL_THRESHOLD
+        if self.formulation == "corotational":
+            kern = _corot_parallel if par else _corot_serial
+            nbroken = kern(self.i, self.j, state.pos, state.quat, self.L0, self.k, self.geom,
+                           self.strength, self.tau_factor, self.qea, self.qeb, self.intact,
+                           self.mode, self.break_step, step, self.floc, self.out)
+        else:
+            kern = _incr_parallel if par else _incr_serial
+            nbroken = kern(self.i, self.j, state.pos, state.vel, state.omega, dt, self.L0,
+                           self.k, self.geom, self.strength, self.tau_factor, self.qframe,
+                           self.fresh, self.intact, self.mode, self.break_step, step,
+                           self.floc, self.out)
+        if nbroken:
+            self.break_time[self.break_step == step] = time
+        return nbroken
+
+    # ------------------------------------------------------------------ queries
+    def local_forces(self) -> np.ndarray:
+        """End forces in the local frames, (n_bonds, 12): F_a, M_a, F_b, M_b (N, N m)."""
+        return self.floc
+
+    def stresses(self) -> np.ndarray:
+        """Peak tensile, peak compressive and shear stress per bond (Pa), (n_bonds, 3)."""
+        f = self.floc
+        area, inertia, polar, rb = self.geom.T
+        sN = f[:, 6] / area
+        sMa = rb * np.hypot(f[:, 4], f[:, 5]) / inertia
+        sMb = rb * np.hypot(f[:, 10], f[:, 11]) / inertia
+        st = np.maximum(sN + sMa, sN + sMb)
+        sc = -np.minimum(sN - sMa, sN - sMb)
+        tau = self.tau_factor * np.hypot(f[:, 1], f[:, 2]) / area + np.abs(f[:, 3]) * rb / polar
+        return np.column_stack([st, sc, tau])
+
+    def stiffness_triplets(self, state):
+        from ..quaternion import quat_to_matrix
+
+        keep = np.flatnonzero(self.intact)
+        rmat = quat_to_matrix(self.qframe[keep] if self.formulation == "incremental"
+                              else _frames_now(self, state)[keep])
+        rows = np.empty(144 * keep.size, np.int64)
+        cols = np.empty_like(rows)
+        vals = np.empty(144 * keep.size)
+        _stiffness_triplets(self.i[keep], self.j[keep], np.ascontiguousarray(self.k[keep]),
+                            np.ascontiguousarray(rmat), rows, cols, vals)
+        return rows, cols, vals
+
+    def set_from_static(self, state, u: np.ndarray) -> None:
+        """Store the end forces of the linear solution ``u`` (n, 6) in the local frames."""
+        from ..quaternion import quat_to_matrix
+
+        r = quat_to_matrix(self.qframe)  # local -> global
+        ue = np.concatenate([u[self.i], u[self.j]], axis=1).reshape(-1, 4, 3)
+        ul = np.einsum("bji,bkj->bki", r, ue).reshape(-1, 12)  # R^T u per block
+        k = self.k
+        d = ul[:, 0:3] - ul[:, 6:9]
+        ta, tb = ul[:, 3:6], ul[:, 9:12]
+        f = np.zeros_like(ul)
+        f[:, 0] = k[:, 0] * d[:, 0]
+        f[:, 1] = k[:, 2] * d[:, 1] + k[:, 3] * (ta[:, 2] + tb[:, 2])
+        f[:, 2] = k[:, 2] * d[:, 2] - k[:, 3] * (ta[:, 1] + tb[:, 1])
+        f[:, 3] = k[:, 1] * (ta[:, 0] - tb[:, 0])
+        f[:, 4] = -k[:, 3] * d[:, 2] + k[:, 4] * ta[:, 1] + k[:, 5] * tb[:, 1]
+        f[:, 5] = k[:, 3] * d[:, 1] + k[:, 4] * ta[:, 2] + k[:, 5] * tb[:, 2]
+        f[:, 6:9] = -f[:, 0:3]
+        f[:, 9] = -f[:, 3]
+        f[:, 10] = -k[:, 3] * d[:, 2] + k[:, 5] * ta[:, 1] + k[:, 4] * tb[:, 1]
+        f[:, 11] = k[:, 3] * d[:, 1] + k[:, 5] * ta[:, 2] + k[:, 4] * tb[:, 2]
+        f[~self.intact] = 0.0
+        self.floc[:] = f
+
+    def critical_time_step(self, state) -> float:
+        """Spec section 8 per bond: ``2 sqrt(m_min / K_max)``, and the rotational analogue."""
+        m = np.minimum(state.mass[self.i], state.mass[self.j])
+        inertia = np.minimum(state.inertia[self.i], state.inertia[self.j])
+        kt = np.maximum(self.k[:, 0], self.k[:, 2])
+        kr = np.maximum(self.k[:, 1], self.k[:, 4])
+        live = self.intact
+        if not live.any():
+            return np.inf
+        return float(min(np.min(2 * np.sqrt(m[live] / kt[live])),
+                         np.min(2 * np.sqrt(inertia[live] / kr[live]))))
+
+
+def _frames_now(law: TimoshenkoBond, state) -> np.ndarray:
+    """Current bond frames of a co-rotational law for linearisation (initial frame, rotated
+    with the mean end rotation); at the reference configuration this is the initial frame."""
+    q = np.empty((law.n_bonds, 4))
+    _mean_frames(law.i, law.j, state.pos, state.quat, law.qea, law.qeb, q)
+    return q
+
+
+@nb.njit(cache=True)
+def _mean_frames(bi, bj, pos, quat, qea, qeb, out):
+    for b in range(bi.shape[0]):
+        a = bi[b]
+        c = bj[b]
+        ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
+                  (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
+        tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
+                  (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
+        qm = qmul(ta, qpow_half(qmul(qconj(ta), tb)))
+        chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
+        x = scale(chord, 1.0 / norm(chord))
+        rr = qnormalize(qmul(qfrom_two_vectors(qrotate(qm, (1.0, 0.0, 0.0)), x), qm))
+        for m in range(4):
+            out[b, m] = rr[m]

@@ -1,0 +1,59 @@
+"""Race-free accumulation of per-bond (or per-contact) end forces onto particles.
+
+Each interaction writes its two end loads into its own row; a CSR index
+``particle -> (interaction, end)`` built once per topology change lets every
+particle sum its own entries in parallel, with no atomics.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+
+def build_csr(i: np.ndarray, j: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """CSR index: for particle ``p`` the entries ``ent[ptr[p]:ptr[p+1]]`` are ``2 b + end``."""
+    ends = np.concatenate([i, j]).astype(np.int64)
+    codes = np.concatenate([2 * np.arange(i.size), 2 * np.arange(j.size) + 1]).astype(np.int64)
+    order = np.argsort(ends, kind="stable")
+    ent = codes[order]
+    counts = np.bincount(ends, minlength=n)
+    ptr = np.zeros(n + 1, np.int64)
+    np.cumsum(counts, out=ptr[1:])
+    return ptr, ent
+
+
+def _gather_impl(ptr, ent, out, force, torque):
+    n = ptr.shape[0] - 1
+    for p in nb.prange(n):
+        fx = 0.0
+        fy = 0.0
+        fz = 0.0
+        mx = 0.0
+        my = 0.0
+        mz = 0.0
+        for e in range(ptr[p], ptr[p + 1]):
+            code = ent[e]
+            b = code >> 1
+            off = 6 * (code & 1)
+            fx += out[b, off]
+            fy += out[b, off + 1]
+            fz += out[b, off + 2]
+            mx += out[b, off + 3]
+            my += out[b, off + 4]
+            mz += out[b, off + 5]
+        force[p, 0] += fx
+        force[p, 1] += fy
+        force[p, 2] += fz
+        torque[p, 0] += mx
+        torque[p, 1] += my
+        torque[p, 2] += mz
+
+
+gather_serial = nb.njit(cache=True)(_gather_impl)
+gather_parallel = nb.njit(cache=True, parallel=True)(_gather_impl)
+
+
+def gather(ptr, ent, out, force, torque, parallel: bool) -> None:
+    """Add each particle's interaction end loads (``out`` rows) to ``force``/``torque``."""
+    (gather_parallel if parallel else gather_serial)(ptr, ent, out, force, torque)

@@ -1,0 +1,101 @@
+"""The time-step pipeline: an ordered list of stages, assembled from what a scene uses.
+
+Each stage does one thing per step (reset loads, bond forces, contacts,
+external loads, integration...). :class:`~dem.simulation.Simulation` builds
+the list from the scene, so a structure with no contacts runs no contact
+search and a run without damping or gravity runs neither.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .gather import build_csr, gather
+from .loads import add_gravity, add_point_loads
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .simulation import Simulation
+
+
+class Stage(ABC):
+    """One operation of the time step. ``setup`` runs once before the first step of a run."""
+
+    name: str = "stage"
+
+    def setup(self, sim: Simulation) -> None:  # noqa: B027 (optional hook)
+        """Prepare (allocate, index) before stepping."""
+
+    @abstractmethod
+    def apply(self, sim: Simulation) -> None:
+        """Do this stage's work for the current step."""
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} {self.name}>"
+
+
+class ResetLoads(Stage):
+    name = "reset loads"
+
+    def apply(self, sim):
+        sim.state.force.fill(0.0)
+        sim.state.torque.fill(0.0)
+
+
+class BondForces(Stage):
+    """Evaluate one bonded law and gather its end loads onto the particles."""
+
+    def __init__(self, law):
+        self.law = law
+        self.name = f"bonds: {law.name} ({law.n_bonds})"
+
+    def setup(self, sim):
+        st = sim.state
+        self.ptr, self.ent = build_csr(self.law.i, self.law.j, st.n)
+        self.parallel = self.law.n_bonds >= 4096
+
+    def apply(self, sim):
+        law = self.law
+        nbroken = law.compute(sim.state, sim.dt, sim.step_count, sim.time)
+        if nbroken:
+            sim.on_bonds_broken(law, nbroken)
+        gather(self.ptr, self.ent, law.out, sim.state.force, sim.state.torque, self.parallel)
+
+
+class PointLoads(Stage):
+    name = "point loads"
+
+    def __init__(self, loads):
+        self.loads = list(loads)
+
+    def apply(self, sim):
+        st = sim.state
+        t = sim.time
+        for ld in self.loads:
+            add_point_loads(ld.ids, ld.force, ld.moment, ld.factor(t), st.force, st.torque)
+
+
+class Gravity(Stage):
+    name = "gravity"
+
+    def __init__(self, g):
+        self.g = np.asarray(g, float)
+
+    def apply(self, sim):
+        add_gravity(sim.state.mass, self.g, sim.state.force)
+
+
+class Pipeline:
+    """An ordered list of stages plus the integrator that closes each step."""
+
+    def __init__(self, stages: list[Stage]):
+        self.stages = stages
+
+    def describe(self) -> list[str]:
+        """Names of the stages in the order they run."""
+        return [s.name for s in self.stages]
+
+    def __iter__(self):
+        return iter(self.stages)

@@ -1,0 +1,317 @@
+"""The simulation: a particle state, bond groups, loads and an assembled pipeline."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from .errors import InputError, InstabilityError, NotStaticError
+from .integrator import leapfrog_parallel, leapfrog_serial, nonfinite_particles
+from .loads import PointLoad
+from .pipeline import BondForces, Gravity, Pipeline, PointLoads, ResetLoads, Stage
+from .quaternion import rotvec_to_quat
+from .state import ParticleState
+from .static import StaticResult, solve_linear_static
+from .timestep import TimeStepEstimate, estimate_time_step
+from .validation import check_range
+
+PARALLEL_PARTICLES = 4096
+
+
+class Simulation:
+    """A bonded-particle DEM simulation.
+
+    Parameters
+    ----------
+    particles
+        The :class:`~dem.state.ParticleState` (positions, radii, densities...).
+    dt
+        Time step (s). ``None`` picks ``dt_safety`` times the critical step,
+        estimated from the scene when the first run starts.
+    damping
+        Global non-viscous damping coefficient ``iota`` in [0, 1).
+    gravity
+        Gravitational acceleration vector (m/s^2), or ``None``.
+    dt_safety
+        Fraction of the critical step used when ``dt`` is ``None`` (0, 1].
+    allow_unstable_dt
+        Accept a ``dt`` above the estimated critical step.
+    """
+
+    def __init__(self, particles: ParticleState, *, dt: float | None = None,
+                 damping: float = 0.0, gravity=None, dt_safety: float = 0.8,
+                 allow_unstable_dt: bool = False):
+        if particles.n == 0:
+            raise InputError("the scene has no particles (empty specimen)")
+        self.state = particles
+        self.damping = float(check_range("damping (iota)", damping, 0.0, 1.0,
+                                         high_inclusive=False))
+        self.gravity = None if gravity is None else np.asarray(
+            check_range("gravity", gravity), float).reshape(3)
+        self.dt_safety = float(check_range("dt_safety", dt_safety, 0.0, 1.0,
+                                           low_inclusive=False))
+        self._dt = None if dt is None else float(check_range("dt", dt, 0.0, None,
+                                                             low_inclusive=False))
+        self.allow_unstable_dt = allow_unstable_dt
+        self.bond_laws: list = []
+        self.contact_laws: list = []
+        self.loads: list[PointLoad] = []
+        self.extra_stages: list[tuple[int, Stage]] = []
+        self.operations: list[tuple[int, Callable]] = []
+        self.step_count = 0
+        self.time = 0.0
+        self.max_speed = 0.0
+        self._pipeline: Pipeline | None = None
+        self._dt_estimate: TimeStepEstimate | None = None
+
+    # ------------------------------------------------------------------ building
+    def add_bonds(self, i, j, law, **per_bond):
+        """Bond particles ``i[k]``-``j[k]`` with ``law`` (a :class:`~dem.contacts.BondedLaw`)."""
+        law.bind(self.state, i, j, **per_bond)
+        self.bond_laws.append(law)
+        self._invalidate()
+        return law
+
+    def add_contact_law(self, law):
+        """Register a non-bonded contact law (it brings its own detection stage)."""
+        self.contact_laws.append(law)
+        self._invalidate()
+        return law
+
+    def add_load(self, ids, force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0), *,
+                 ramp_time: float = 0.0, time_function=None) -> PointLoad:
+        """Point force (N) and moment (N m) on each particle of ``ids``."""
+        ld = PointLoad(ids, force, moment, ramp_time, time_function)
+        ld.validate(self.state.n)
+        self.loads.append(ld)
+        self._invalidate()
+        return ld
+
+    def fix(self, ids, dofs="all", velocity=None) -> None:
+        """Fix dofs (``"all"``, ``"translations"``, ``"rotations"`` or names like ``"x rz"``)."""
+        self.state.fix(ids, dofs, velocity)
+        self._invalidate()
+
+    def prescribe(self, ids, dofs, velocity) -> None:
+        """Drive dofs of particles ``ids`` at a constant ``velocity`` 6-vector (m/s, rad/s)."""
+        self.state.fix(ids, dofs, velocity)
+        self._invalidate()
+
+    def add_stage(self, stage: Stage, position: int = -1) -> None:
+        """Insert a user stage (``position`` counts among force stages; -1 = last)."""
+        self.extra_stages.append((position, stage))
+        self._invalidate()
+
+    def add_operation(self, func: Callable[[Simulation], None], every: int = 1) -> None:
+        """Call ``func(sim)`` after every ``every``-th step (recorders, monitors)."""
+        if every < 1:
+            raise InputError(f"every = {every} is outside the allowed range [1, inf)")
+        self.operations.append((int(every), func))
+
+    def _invalidate(self) -> None:
+        self._pipeline = None
+        self._dt_estimate = None
+
+    # ------------------------------------------------------------------ pipeline
+    @property
+    def pipeline(self) -> Pipeline:
+        """The stages this scene runs, assembled from what it contains."""
+        if self._pipeline is None:
+            stages: list[Stage] = [ResetLoads()]
+            stages += [BondForces(law) for law in self.bond_laws]
+            for law in self.contact_laws:
+                stages += law.stages(self)
+            if self.loads:
+                stages.append(PointLoads(self.loads))
+            if self.gravity is not None and np.any(self.gravity != 0):
+                stages.append(Gravity(self.gravity))
+            for pos, st in self.extra_stages:
+                stages.insert(len(stages) if pos < 0 else pos, st)
+            self._pipeline = Pipeline(stages)
+            self.state.validate()
+            for st in stages:
+                st.setup(self)
+        return self._pipeline
+
+    def describe(self) -> list[str]:
+        """Names of the stages run each step, ending with the integrator."""
+        names = self.pipeline.describe()
+        integ = "leapfrog integrator" + (f" + non-viscous damping {self.damping:g}"
+                                         if self.damping > 0 else "")
+        return names + [integ]
+
+    # ------------------------------------------------------------------ time step
+    def time_step_estimate(self) -> TimeStepEstimate:
+        """Critical step of the scene with every limit (cached until the scene changes)."""
+        if self._dt_estimate is None:
+            self._dt_estimate = estimate_time_step(self)
+        return self._dt_estimate
+
+    @property
+    def dt(self) -> float:
+        if self._dt is None:
+            est = self.time_step_estimate()
+            if not np.isfinite(est.critical):
+                raise InputError("no time step given and none can be estimated: pass dt")
+            self._dt = self.dt_safety * est.critical
+        return self._dt
+
+    @dt.setter
+    def dt(self, value: float) -> None:
+        self._dt = float(check_range("dt", value, 0.0, None, low_inclusive=False))
+        self._dt_checked = False
+
+    def _check_dt(self) -> None:
+        if getattr(self, "_dt_checked", False) or self.allow_unstable_dt:
+            return
+        est = self.time_step_estimate()
+        if self.dt > est.critical:
+            raise InputError(
+                f"dt = {self.dt:.3e} s is above the critical step: {est}. "
+                "Use dt <= the critical step, or pass allow_unstable_dt=True to insist.")
+        self._dt_checked = True
+
+    # ------------------------------------------------------------------ stepping
+    def step(self) -> None:
+        """Advance one time step."""
+        self.run(1)
+
+    def run(self, steps: int | None = None, *, until: float | None = None) -> Simulation:
+        """Run ``steps`` steps, or until simulated time ``until`` (s)."""
+        if (steps is None) == (until is None):
+            raise InputError("run() needs exactly one of steps or until")
+        pipe = self.pipeline
+        self._check_dt()
+        if until is not None:
+            steps = max(0, int(math.ceil((until - self.time) / self.dt - 1e-9)))
+        self._advance(pipe, int(steps), None)
+        return self
+
+    def run_until_static(self, tol: float = 1e-9, *, max_steps: int = 10_000_000,
+                         confirm: int = 10, min_steps: int = 10) -> int:
+        """Step until the fastest particle (``max(|v|, |w| r)``) stays below ``tol`` (m/s)
+        for ``confirm`` consecutive steps, after the loads have settled.
+
+        Returns the steps taken; raises :class:`NotStaticError` at ``max_steps``.
+        """
+        check_range("tol", tol, 0.0, None, low_inclusive=False)
+        pipe = self.pipeline
+        self._check_dt()
+        settle = max([ld.settled_by() for ld in self.loads], default=0.0)
+        if not np.isfinite(settle):
+            raise InputError("run_until_static needs loads that settle (no time_function)")
+        start = self.step_count
+        taken = self._advance(pipe, max_steps, (tol, confirm, min_steps, settle))
+        if taken >= max_steps:
+            raise NotStaticError(
+                f"not static after {max_steps} steps (t = {self.time:.4e} s): fastest particle "
+                f"moves at {self.max_speed:.3e} m/s, tolerance {tol:.1e} m/s. Raise max_steps, "
+                "add global damping (damping=0.1..0.7) or loosen tol.")
+        return self.step_count - start
+
+    def _advance(self, pipe: Pipeline, steps: int, static) -> int:
+        st = self.state
+        dt = self.dt
+        inv_m = np.where(st.mass > 0, 1.0 / st.mass, 0.0)
+        inv_i = np.where(st.inertia > 0, 1.0 / st.inertia, 0.0)
+        integrate = leapfrog_parallel if st.n >= PARALLEL_PARTICLES else leapfrog_serial
+        stages = pipe.stages
+        ops = self.operations
+        below = 0
+        if static is not None:
+            tol2 = static[0] ** 2
+        for k in range(steps):
+            for s in stages:
+                s.apply(self)
+            vmax2, bad = integrate(st.pos, st.vel, st.omega, st.quat, st.force, st.torque,
+                                   inv_m, inv_i, st.radius, st.fixed, st.prescribed, dt,
+                                   self.damping)
+            self.step_count += 1
+            self.time = self.step_count * dt if self._uniform_time() else self.time + dt
+            if bad:
+                self._raise_unstable()
+            self.max_speed = math.sqrt(vmax2)
+            for every, func in ops:
+                if self.step_count % every == 0:
+                    func(self)
+            if static is not None:
+                if vmax2 < tol2 and k + 1 >= static[2] and self.time >= static[3]:
+                    below += 1
+                    if below >= static[1]:
+                        return k + 1
+                else:
+                    below = 0
+        return steps
+
+    def _uniform_time(self) -> bool:
+        return True
+
+    def _raise_unstable(self):
+        st = self.state
+        ids = nonfinite_particles(st.pos, st.vel, st.omega, st.force, st.torque)
+        ids = list(ids)[:10]
+        raise InstabilityError(
+            f"the run went unstable at step {self.step_count} (t = {self.time:.4e} s): "
+            f"non-finite position or velocity of particles {ids}. The time step "
+            f"dt = {self.dt:.3e} s is probably too large for the stiffest bond or contact "
+            f"(critical {self.time_step_estimate().critical:.3e} s): reduce dt or dt_safety.",
+            step=self.step_count, particles=ids)
+
+    def on_bonds_broken(self, law, count: int) -> None:
+        """Hook called by the bond stage when bonds break (contacts override it)."""
+
+    # ------------------------------------------------------------------ static
+    def solve_static(self, apply: bool = False) -> StaticResult:
+        """Linear static solution about the current configuration.
+
+        With ``apply=True`` the displacements and rotations are written into the
+        state and the bond forces set from them, so a dynamic run can continue.
+        """
+        res = solve_linear_static(self)
+        if apply:
+            st = self.state
+            st.pos += res.displacement
+            dq = rotvec_to_quat(res.rotation)
+            w1, v1 = dq[:, :1], dq[:, 1:]
+            w2, v2 = st.quat[:, :1], st.quat[:, 1:]
+            st.quat = np.column_stack([w1 * w2 - np.sum(v1 * v2, 1, keepdims=True),
+                                       w1 * v2 + w2 * v1 + np.cross(v1, v2)])
+            for law in self.bond_laws:
+                law.set_from_static(st, res.u)
+        return res
+
+    # ------------------------------------------------------------------ results
+    @property
+    def positions(self) -> np.ndarray:
+        return self.state.pos.copy()
+
+    @property
+    def displacements(self) -> np.ndarray:
+        return self.state.displacement
+
+    @property
+    def rotations(self) -> np.ndarray:
+        return self.state.rotation
+
+    def bond_forces(self, local: bool = True) -> np.ndarray:
+        """End forces of all bonds, (n_bonds, 12), in the local frames (or global restoring
+        loads on the particles with ``local=False``)."""
+        parts = [law.local_forces() if local else law.out for law in self.bond_laws]
+        return np.concatenate(parts) if parts else np.zeros((0, 12))
+
+    @property
+    def bond_intact(self) -> np.ndarray:
+        parts = [law.intact for law in self.bond_laws]
+        return np.concatenate(parts) if parts else np.zeros(0, bool)
+
+    @property
+    def bond_modes(self) -> np.ndarray:
+        parts = [law.mode for law in self.bond_laws]
+        return np.concatenate(parts) if parts else np.zeros(0, np.int8)
+
+    def kinetic_energy(self) -> float:
+        st = self.state
+        return float(0.5 * np.sum(st.mass * np.sum(st.vel**2, 1))
+                     + 0.5 * np.sum(st.inertia * np.sum(st.omega**2, 1)))

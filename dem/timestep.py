@@ -1,0 +1,86 @@
+"""Critical time step estimates (spec section 8) and which limit governs."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class TimeStepEstimate:
+    """Critical step (s) with every limit considered and the one that governs."""
+
+    critical: float
+    limits: dict = field(default_factory=dict)
+
+    @property
+    def governing(self) -> str:
+        return min(self.limits, key=self.limits.get) if self.limits else "none"
+
+    def __str__(self) -> str:
+        parts = ", ".join(f"{k} {v:.3e} s" for k, v in sorted(self.limits.items(),
+                                                               key=lambda kv: kv[1]))
+        return f"critical dt {self.critical:.3e} s, governed by {self.governing} ({parts})"
+
+
+def rayleigh_time_step(radius, density, shear_modulus, poisson) -> float:
+    """``pi r_min sqrt(rho/G) / (0.1631 nu + 0.8766)`` (s), minimised over particles."""
+    r = np.asarray(radius, float)
+    rho = np.broadcast_to(density, r.shape)
+    G = np.broadcast_to(shear_modulus, r.shape)
+    nu = np.broadcast_to(poisson, r.shape)
+    return float(np.min(np.pi * r * np.sqrt(rho / G) / (0.1631 * nu + 0.8766)))
+
+
+def gershgorin_time_step(sim, chunk: int = 20000) -> float:
+    """Guaranteed leapfrog limit ``2 / omega_max`` of the linearised bonded structure.
+
+    ``omega_max^2`` is bounded by the largest Gershgorin row sum of
+    ``M^-1/2 K M^-1/2`` over free dofs (translations scaled by mass, rotations by
+    inertia). This covers a particle with many bonds and the rotational
+    modes, which the single-spring estimate misses. Assembled in chunks of
+    bonds so memory stays bounded.
+    """
+    st = sim.state
+    n = st.n
+    scale = np.empty(6 * n)
+    scale.reshape(n, 6)[:, :3] = 1.0 / np.sqrt(st.mass)[:, None]
+    scale.reshape(n, 6)[:, 3:] = 1.0 / np.sqrt(st.inertia)[:, None]
+    free = ~st.fixed.reshape(-1)
+    rowsum = np.zeros(6 * n)
+    any_bond = False
+    for law in sim.bond_laws:
+        try:
+            rows, cols, vals = law.stiffness_triplets(st)
+        except NotImplementedError:
+            continue
+        any_bond = True
+        for s in range(0, rows.size, 144 * chunk):
+            r = rows[s:s + 144 * chunk]
+            c = cols[s:s + 144 * chunk]
+            w = np.abs(vals[s:s + 144 * chunk]) * scale[r] * scale[c] * free[c]
+            rowsum += np.bincount(r, weights=w, minlength=6 * n)
+    if not any_bond:
+        return np.inf
+    lam = float(np.max(rowsum[free])) if free.any() else 0.0
+    return 2.0 / np.sqrt(lam) if lam > 0 else np.inf
+
+
+def estimate_time_step(sim) -> TimeStepEstimate:
+    """Every limit the scene's laws know, plus the structural Gershgorin bound."""
+    limits: dict[str, float] = {}
+    for law in sim.bond_laws:
+        dt = law.critical_time_step(sim.state)
+        if np.isfinite(dt):
+            key = f"bond ({law.name})"
+            limits[key] = min(limits.get(key, np.inf), dt)
+    for law in sim.contact_laws:
+        dt = law.critical_time_step(sim.state)
+        if np.isfinite(dt):
+            limits[f"contact ({law.name})"] = dt
+    g = gershgorin_time_step(sim)
+    if np.isfinite(g):
+        limits["structure (Gershgorin)"] = g
+    crit = min(limits.values()) if limits else np.inf
+    return TimeStepEstimate(crit, limits)

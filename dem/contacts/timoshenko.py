@@ -121,7 +121,7 @@ def _break(b, mode, intact, modes, break_step, step, out, floc):
 
 
 def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
-                       intact, modes, break_step, step, floc, out):
+                       bowing, intact, modes, break_step, step, floc, out):
     nbond = bi.shape[0]
     nbroken = 0
     for b in nb.prange(nbond):
@@ -143,14 +143,26 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
         thb = qlog(qmul(rrc, tb))
         kax, kto, k3, k4 = k[b, 0], k[b, 1], k[b, 4], k[b, 5]
         f = floc[b]
-        f[6] = kax * (l - L0[b])
-        f[0] = -f[6]
+        ext = l - L0[b]
+        if bowing:  # arc length of the cubic deflected shape minus the chord
+            ext += L0[b] / 30.0 * (2.0 * tha[1] * tha[1] - tha[1] * thb[1] + 2.0 * thb[1] * thb[1]
+                                   + 2.0 * tha[2] * tha[2] - tha[2] * thb[2]
+                                   + 2.0 * thb[2] * thb[2])
+        nax = kax * ext
+        f[6] = nax
+        f[0] = -nax
         f[3] = kto * (tha[0] - thb[0])
         f[9] = -f[3]
         f[4] = k3 * tha[1] + k4 * thb[1]
         f[10] = k4 * tha[1] + k3 * thb[1]
         f[5] = k3 * tha[2] + k4 * thb[2]
         f[11] = k4 * tha[2] + k3 * thb[2]
+        if bowing:  # N d(ext)/d(theta): the axial force acting on the bowed shape
+            g = nax * L0[b] / 30.0
+            f[4] += g * (4.0 * tha[1] - thb[1])
+            f[10] += g * (4.0 * thb[1] - tha[1])
+            f[5] += g * (4.0 * tha[2] - thb[2])
+            f[11] += g * (4.0 * thb[2] - tha[2])
         f[1] = (f[5] + f[11]) / l
         f[7] = -f[1]
         f[2] = -(f[4] + f[10]) / l
@@ -336,6 +348,13 @@ class TimoshenkoBond(BondedLaw):
         ``"corotational"`` or ``"incremental"`` (see module docstring).
     shear_stress
         ``"uniform"`` (V/A, the thesis) or ``"peak"`` (4/3 V/A).
+    breakable
+        False makes every bond unbreakable whatever the strengths.
+    bowing
+        Co-rotational only: measure the axial strain along the deflected (cubic)
+        shape rather than the chord, so the axial force acts on the bowed beam
+        (the beam-column effect). It changes nothing to first order, and makes
+        even a single bond follow the elastica to second order in the rotations.
     """
 
     name = "timoshenko"
@@ -343,7 +362,7 @@ class TimoshenkoBond(BondedLaw):
     def __init__(self, E, nu, *, radius_multiplier=1.0, radius=None, shear_factor=10.0 / 9.0,
                  strength=(np.inf, np.inf, np.inf), cov=(0.0, 0.0, 0.0), seed: int | None = 0,
                  formulation: str = "corotational", shear_stress: str = "uniform",
-                 breakable: bool = True):
+                 breakable: bool = True, bowing: bool = True):
         self.E = check_positive("E (bond Young's modulus)", E)
         self.nu = check_range("nu (bond Poisson's ratio)", nu, -1.0, 0.5,
                               low_inclusive=False, high_inclusive=False)
@@ -360,6 +379,7 @@ class TimoshenkoBond(BondedLaw):
         self.cov = tuple(float(c) for c in cov)
         self.seed = seed
         self.breakable = breakable
+        self.bowing = bool(bowing)
         draw_strengths(1, self.strength_mean, self.cov, seed)  # validate now
 
     # ------------------------------------------------------------------ setup
@@ -399,7 +419,8 @@ class TimoshenkoBond(BondedLaw):
         if self.formulation == "corotational":
             kern = _corot_parallel if par else _corot_serial
             nbroken = kern(self.i, self.j, state.pos, state.quat, self.L0, self.k, self.geom,
-                           self.strength, self.tau_factor, self.qea, self.qeb, self.intact,
+                           self.strength, self.tau_factor, self.qea, self.qeb, self.bowing,
+                           self.intact,
                            self.mode, self.break_step, step, self.floc, self.out)
         else:
             kern = _incr_parallel if par else _incr_serial

@@ -60,6 +60,7 @@ class Simulation:
         self.loads: list[PointLoad] = []
         self.extra_stages: list[tuple[int, Stage]] = []
         self.operations: list[tuple[int, Callable]] = []
+        self.recorders: list = []  # dem.io recorders: begun at each run start, kept on abort
         self.step_count = 0
         self.time = 0.0
         self.max_speed = 0.0
@@ -109,6 +110,19 @@ class Simulation:
         if every < 1:
             raise InputError(f"every = {every} is outside the allowed range [1, inf)")
         self.operations.append((int(every), func))
+
+    def add_recorder(self, recorder):
+        """Attach a :class:`dem.io.Recorder`: it writes a first frame when the next run
+        starts, then on its own schedule, and is flushed if the run goes unstable."""
+        if recorder not in self.recorders:
+            self.recorders.append(recorder)
+            recorder.attach(self)
+        return recorder
+
+    def abort_recorders(self, error: Exception) -> None:
+        """Let every recorder keep what it has recorded before ``error`` is raised."""
+        for rec in self.recorders:
+            rec.abort(self, error)
 
     def _invalidate(self) -> None:
         self._pipeline = None
@@ -205,11 +219,19 @@ class Simulation:
         start = self.step_count
         taken = self._advance(pipe, max_steps, (tol, confirm, min_steps, settle))
         if taken >= max_steps:
+            floor = self.speed_resolution()
+            hint = (f" The tolerance is near the speed resolution of double precision here "
+                    f"({floor:.1e} m/s = eps |x|max / dt): use tol >= {10 * floor:.0e}."
+                    if tol < 10 * floor else "")
             raise NotStaticError(
                 f"not static after {max_steps} steps (t = {self.time:.4e} s): fastest particle "
                 f"moves at {self.max_speed:.3e} m/s, tolerance {tol:.1e} m/s. Raise max_steps, "
-                "add global damping (damping=0.1..0.7) or loosen tol.")
+                f"add global damping (damping=0.1..0.7) or loosen tol.{hint}")
         return self.step_count - start
+
+    def speed_resolution(self) -> float:
+        """Smallest speed a step can still resolve: ``eps max|x| / dt`` (m/s)."""
+        return float(np.finfo(float).eps * np.max(np.abs(self.state.pos)) / self.dt)
 
     def _advance(self, pipe: Pipeline, steps: int, static) -> int:
         st = self.state
@@ -219,6 +241,8 @@ class Simulation:
         integrate = leapfrog_parallel if st.n >= PARALLEL_PARTICLES else leapfrog_serial
         stages = pipe.stages
         ops = self.operations
+        for rec in self.recorders:
+            rec.begin(self)
         below = 0
         if static is not None:
             tol2 = static[0] ** 2
@@ -252,12 +276,14 @@ class Simulation:
         st = self.state
         ids = nonfinite_particles(st.pos, st.vel, st.omega, st.force, st.torque)
         ids = list(ids)[:10]
-        raise InstabilityError(
+        err = InstabilityError(
             f"the run went unstable at step {self.step_count} (t = {self.time:.4e} s): "
             f"non-finite position or velocity of particles {ids}. The time step "
             f"dt = {self.dt:.3e} s is probably too large for the stiffest bond or contact "
             f"(critical {self.time_step_estimate().critical:.3e} s): reduce dt or dt_safety.",
             step=self.step_count, particles=ids)
+        self.abort_recorders(err)
+        raise err
 
     def on_bonds_broken(self, law, count: int) -> None:
         """Hook called by the bond stage when bonds break (contacts override it)."""

@@ -1,0 +1,163 @@
+"""The recorder interface: an operation on a schedule that writes part of a simulation out.
+
+A recorder is attached with :meth:`dem.Simulation.add_recorder` (or
+:meth:`Recorder.attach`). It writes a first frame when the next run starts,
+then every ``every`` steps or every ``interval`` seconds of simulated time,
+flushes as it goes (a killed run loses at most its last interval) and is
+closed with :meth:`Recorder.close` or a ``with`` block. If the run goes
+unstable the simulation calls :meth:`Recorder.abort` before raising, so what
+was recorded so far is kept.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING
+
+from ..errors import InputError
+from ..validation import check_range
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..simulation import Simulation
+
+
+class Schedule:
+    """When to record: every ``every`` steps, or each time the simulated time crosses a
+    multiple of ``interval`` (s). Stateless, so a restarted run records the same frames."""
+
+    def __init__(self, every: int | None = None, interval: float | None = None,
+                 default_every: int = 100):
+        if every is not None and interval is not None:
+            raise InputError("give either every (steps) or interval (s), not both")
+        if every is None and interval is None:
+            every = default_every
+        if every is not None:
+            check_range("every", every, 1.0, None)
+            if int(every) != every:
+                raise InputError(f"every = {every} must be a whole number of steps")
+            every = int(every)
+        if interval is not None:
+            interval = float(check_range("interval", interval, 0.0, None, low_inclusive=False))
+        self.every = every
+        self.interval = interval
+
+    @property
+    def operation_every(self) -> int:
+        """The step period to register with :meth:`Simulation.add_operation`."""
+        return self.every if self.every is not None else 1
+
+    def due(self, sim: Simulation) -> bool:
+        """True when the step just taken is a recording step."""
+        if self.every is not None:
+            return sim.step_count % self.every == 0
+        eps = 1e-9
+        now = math.floor(sim.time / self.interval + eps)
+        before = math.floor((sim.time - sim.dt) / self.interval + eps)
+        return now > before
+
+    def __repr__(self) -> str:
+        return (f"every {self.every} steps" if self.every is not None
+                else f"every {self.interval:g} s")
+
+
+class Recorder(ABC):
+    """Base of every recorder. Subclasses implement :meth:`record` (write one frame) and
+    usually :meth:`flush` and :meth:`close`.
+
+    Parameters
+    ----------
+    every
+        Record after every ``every``-th step (default 100 when ``interval`` is not given).
+    interval
+        Record whenever the simulated time crosses a multiple of ``interval`` (s).
+    initial
+        Also record the state when the first run starts (step 0 for a new simulation).
+    """
+
+    #: default step period when neither ``every`` nor ``interval`` is given
+    default_every: int = 100
+
+    def __init__(self, *, every: int | None = None, interval: float | None = None,
+                 initial: bool = True):
+        self.schedule = Schedule(every, interval, self.default_every)
+        self.initial = initial
+        self.sim: Simulation | None = None
+        self.frames = 0  # frames written by this object
+        self.last_step = -1  # step of the last frame written (or resumed from)
+        self.seconds = 0.0  # wall time spent writing frames (s)
+        self.closed = False
+        self._started = False
+
+    # ------------------------------------------------------------------ wiring
+    def attach(self, sim: Simulation) -> Recorder:
+        """Put this recorder on ``sim``'s operation schedule (same as ``sim.add_recorder``)."""
+        if self.sim is not None and self.sim is not sim:
+            raise InputError(f"{type(self).__name__} is already attached to another simulation")
+        if self not in sim.recorders:  # attach through the simulation's list
+            return sim.add_recorder(self)
+        if self.sim is None:
+            self.sim = sim
+            sim.add_operation(self._tick, every=self.schedule.operation_every)
+        return self
+
+    def _tick(self, sim: Simulation) -> None:
+        if not self.closed and self.schedule.due(sim):
+            self.write(sim)
+
+    def begin(self, sim: Simulation) -> None:
+        """Called when a run starts: writes the initial frame once."""
+        if self._started or self.closed:
+            return
+        self._started = True
+        if self.initial:
+            self.write(sim)
+
+    def resume(self, step: int) -> None:
+        """Continue output written by an earlier process up to ``step`` (restart from a
+        checkpoint): drop anything recorded after it and skip the initial frame."""
+        self._started = True
+        self.last_step = int(step)
+
+    def write(self, sim: Simulation) -> None:
+        """Record the current state now (once per step at most)."""
+        if self.closed or sim.step_count == self.last_step:
+            return
+        t0 = _time.perf_counter()
+        self.record(sim)
+        self.seconds += _time.perf_counter() - t0
+        self.frames += 1
+        self.last_step = sim.step_count
+
+    # ------------------------------------------------------------------ subclass API
+    @abstractmethod
+    def record(self, sim: Simulation) -> None:
+        """Write one frame of ``sim``."""
+
+    def flush(self) -> None:  # noqa: B027 (optional hook)
+        """Push buffered output to its destination."""
+
+    def close(self) -> None:
+        """Flush and release files; further frames are ignored."""
+        if not self.closed:
+            self.flush()
+            self.closed = True
+
+    def abort(self, sim: Simulation, error: Exception) -> None:
+        """The run is about to raise ``error``: keep what was recorded (flush)."""
+        self.flush()
+
+    @property
+    def seconds_per_frame(self) -> float:
+        """Mean wall time per written frame (s)."""
+        return self.seconds / self.frames if self.frames else 0.0
+
+    def __enter__(self) -> Recorder:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} {self.schedule}, {self.frames} frames>"

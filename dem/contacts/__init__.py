@@ -1,6 +1,8 @@
-"""Contact and bond laws: the bonded-law interface and its implementations."""
+"""Contact and bond laws: the bonded and non-bonded interfaces and their implementations."""
 
 from .base import BOND_MODES, BondedLaw
+from .hertz_mindlin import HertzMindlin
+from .nonbonded import NonBondedLaw
 from .timoshenko import TimoshenkoBond
 
-__all__ = ["BOND_MODES", "BondedLaw", "TimoshenkoBond"]
+__all__ = ["BOND_MODES", "BondedLaw", "HertzMindlin", "NonBondedLaw", "TimoshenkoBond"]

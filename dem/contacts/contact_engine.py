@@ -1,0 +1,415 @@
+"""The non-bonded contact engine: Verlet lists, narrow phase, history, walls, gather.
+
+Each step, for every candidate pair (particle-particle and particle-wall) the
+engine computes the contact geometry (overlap, unit normal, contact point,
+relative velocity there) and calls the law's jitted pair kernel, which returns
+the normal force magnitude, the tangential force and any extra torques. The
+engine turns those into loads on both bodies and gathers them race-free.
+
+Kernel contract (a ``numba.njit`` function)::
+
+    fn, ft, ti, tj = kernel(params, row, hist, c, overlap, n, vn, vt, wi, wj,
+                            ri, rj, reff, meff, dt)
+
+``params[row]`` is the law's parameter row of the material pair; ``hist[c]``
+the contact's history (kept across list rebuilds, zeroed when the contact
+ends); ``overlap`` > 0 (m); ``n`` unit normal from body i to body j (tuple);
+``vn`` the approach speed d(overlap)/dt (m/s); ``vt`` the tangential slip
+velocity of i relative to j at the contact point (tuple, m/s); ``wi``, ``wj``
+angular velocities (rad/s); ``ri``, ``rj`` radii (``rj = 0`` for a wall);
+``reff``, ``meff`` R* and m* (m, kg); ``dt`` (s). The force on i is
+``-fn n + ft`` (on j the opposite); ``ti``, ``tj`` are torques added to i and j.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ..gather import gather
+from ..quaternion import cross
+from ..walls import MeshWall, PlaneWall, mesh_topology
+from .detection import make_detector
+from .geometry import closest_on_tri, owns_contact
+from .wall_detection import plane_candidates, triangle_candidates
+
+PARALLEL_CONTACTS = 8192
+_LOOPS: dict = {}
+
+
+def _make_loops(kernel):
+    """Compile (once per kernel and process) the pair and wall loops around ``kernel``."""
+
+    def pp_loop(ci, cj, excluded, pos, vel, omega, radius, mass, material, nmat, params,
+                hist, dt, out, overlap_out):
+        for b in nb.prange(ci.shape[0]):
+            i = ci[b]
+            j = cj[b]
+            dx = pos[j, 0] - pos[i, 0]
+            dy = pos[j, 1] - pos[i, 1]
+            dz = pos[j, 2] - pos[i, 2]
+            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
+            ri = radius[i]
+            rj = radius[j]
+            ov = ri + rj - dist
+            if excluded[b] or not ov > 0.0 or dist == 0.0:
+                for k in range(hist.shape[1]):
+                    hist[b, k] = 0.0
+                for k in range(12):
+                    out[b, k] = 0.0
+                overlap_out[b] = 0.0
+                continue
+            n = (dx / dist, dy / dist, dz / dist)
+            ai = ri - 0.5 * ov
+            aj = rj - 0.5 * ov
+            wi = (omega[i, 0], omega[i, 1], omega[i, 2])
+            wj = (omega[j, 0], omega[j, 1], omega[j, 2])
+            ui = cross(wi, (ai * n[0], ai * n[1], ai * n[2]))
+            uj = cross(wj, (-aj * n[0], -aj * n[1], -aj * n[2]))
+            vr = (vel[i, 0] + ui[0] - vel[j, 0] - uj[0], vel[i, 1] + ui[1] - vel[j, 1] - uj[1],
+                  vel[i, 2] + ui[2] - vel[j, 2] - uj[2])
+            vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]
+            vt = (vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2])
+            reff = ri * rj / (ri + rj)
+            meff = mass[i] * mass[j] / (mass[i] + mass[j])
+            row = material[i] * nmat + material[j]
+            fn, ft, ti, tj = kernel(params, row, hist, b, ov, n, vn, vt, wi, wj, ri, rj,
+                                    reff, meff, dt)
+            fi = (-fn * n[0] + ft[0], -fn * n[1] + ft[1], -fn * n[2] + ft[2])
+            mi = cross((ai * n[0], ai * n[1], ai * n[2]), fi)
+            mj = cross((aj * n[0], aj * n[1], aj * n[2]), fi)  # (-aj n) x (-fi)
+            for k in range(3):
+                out[b, k] = fi[k]
+                out[b, 3 + k] = mi[k] + ti[k]
+                out[b, 6 + k] = -fi[k]
+                out[b, 9 + k] = mj[k] + tj[k]
+            overlap_out[b] = ov
+
+    def pw_loop(wp, wk, npl, plane_pt, plane_n, verts, faces, face_edges, edge_ptr,
+                edge_tris, vert_ptr, vert_tris, prim_vel, prim_mat, pos, vel, omega, radius,
+                mass, material, nmat, params, hist, dt, out, row0, cpoint, overlap_out):
+        zero = (0.0, 0.0, 0.0)
+        for b in nb.prange(wp.shape[0]):
+            p = wp[b]
+            k = wk[b]
+            x = (pos[p, 0], pos[p, 1], pos[p, 2])
+            r = radius[p]
+            ov = 0.0
+            if k < npl:
+                d = ((x[0] - plane_pt[k, 0]) * plane_n[k, 0] + (x[1] - plane_pt[k, 1])
+                     * plane_n[k, 1] + (x[2] - plane_pt[k, 2]) * plane_n[k, 2])
+                ov = r - d
+                n = (-plane_n[k, 0], -plane_n[k, 1], -plane_n[k, 2])
+                arm = d
+            else:
+                t = k - npl
+                q, region = closest_on_tri(x, verts, faces, t)
+                dvec = (q[0] - x[0], q[1] - x[1], q[2] - x[2])
+                dist = math.sqrt(dvec[0] ** 2 + dvec[1] ** 2 + dvec[2] ** 2)
+                if dist > 0.0 and r - dist > 0.0 and owns_contact(
+                        x, verts, faces, face_edges, edge_ptr, edge_tris, vert_ptr, vert_tris,
+                        t, region):
+                    ov = r - dist
+                    n = (dvec[0] / dist, dvec[1] / dist, dvec[2] / dist)
+                    arm = dist
+                else:
+                    n = zero
+                    arm = 0.0
+            if not ov > 0.0:
+                for m in range(hist.shape[1]):
+                    hist[b, m] = 0.0
+                for m in range(12):
+                    out[row0 + b, m] = 0.0
+                overlap_out[b] = 0.0
+                continue
+            wi = (omega[p, 0], omega[p, 1], omega[p, 2])
+            ui = cross(wi, (arm * n[0], arm * n[1], arm * n[2]))
+            vr = (vel[p, 0] + ui[0] - prim_vel[k, 0], vel[p, 1] + ui[1] - prim_vel[k, 1],
+                  vel[p, 2] + ui[2] - prim_vel[k, 2])
+            vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]
+            vt = (vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2])
+            row = material[p] * nmat + prim_mat[k]
+            fn, ft, ti, _ = kernel(params, row, hist, b, ov, n, vn, vt, wi, zero, r, 0.0, r,
+                                   mass[p], dt)
+            fi = (-fn * n[0] + ft[0], -fn * n[1] + ft[1], -fn * n[2] + ft[2])
+            mi = cross((arm * n[0], arm * n[1], arm * n[2]), fi)
+            for m in range(3):
+                out[row0 + b, m] = fi[m]
+                out[row0 + b, 3 + m] = mi[m] + ti[m]
+                out[row0 + b, 6 + m] = 0.0
+                out[row0 + b, 9 + m] = 0.0
+                cpoint[b, m] = x[m] + arm * n[m]
+            overlap_out[b] = ov
+
+    return {
+        "pp": (nb.njit(pp_loop), nb.njit(parallel=True)(pp_loop)),
+        "pw": (nb.njit(pw_loop), nb.njit(parallel=True)(pw_loop)),
+    }
+
+
+def loops_for(kernel):
+    if kernel not in _LOOPS:
+        _LOOPS[kernel] = _make_loops(kernel)
+    return _LOOPS[kernel]
+
+
+@nb.njit(cache=True)
+def _wall_totals(wk, prim_wall, out, row0, cpoint, overlap, ref, force, torque, maxov, count):
+    for b in range(wk.shape[0]):
+        if overlap[b] <= 0.0:
+            continue
+        w = prim_wall[wk[b]]
+        fx = -out[row0 + b, 0]
+        fy = -out[row0 + b, 1]
+        fz = -out[row0 + b, 2]
+        rx = cpoint[b, 0] - ref[w, 0]
+        ry = cpoint[b, 1] - ref[w, 1]
+        rz = cpoint[b, 2] - ref[w, 2]
+        force[w, 0] += fx
+        force[w, 1] += fy
+        force[w, 2] += fz
+        torque[w, 0] += ry * fz - rz * fy
+        torque[w, 1] += rz * fx - rx * fz
+        torque[w, 2] += rx * fy - ry * fx
+        if overlap[b] > maxov[w]:
+            maxov[w] = overlap[b]
+        count[w] += 1
+
+
+def _csr_rows(ends: np.ndarray, codes: np.ndarray, n: int):
+    order = np.argsort(ends, kind="stable")
+    ptr = np.zeros(n + 1, np.int64)
+    np.cumsum(np.bincount(ends, minlength=n), out=ptr[1:])
+    return ptr, codes[order]
+
+
+def _remap(old_keys, old_hist, new_keys, new_hist) -> None:
+    """Copy history rows of contacts present in both sorted key lists."""
+    if old_keys.size == 0 or new_keys.size == 0 or new_hist.shape[1] == 0:
+        return
+    pos = np.searchsorted(old_keys, new_keys)
+    pos = np.minimum(pos, old_keys.size - 1)
+    hit = old_keys[pos] == new_keys
+    new_hist[hit] = old_hist[pos[hit]]
+
+
+class ContactEngine:
+    """State of one non-bonded law inside a simulation (kept across pipeline rebuilds)."""
+
+    def __init__(self, law):
+        self.law = law
+        self.detector = make_detector(law.detector, law.skin)
+        nh = int(law.n_history)
+        self.nh = nh
+        self.ci = np.zeros(0, np.int64)
+        self.cj = np.zeros(0, np.int64)
+        self.hist = np.zeros((0, nh))
+        self.keys = np.zeros(0, np.int64)
+        self.excluded = np.zeros(0, bool)
+        self.wp = np.zeros(0, np.int64)
+        self.wk = np.zeros(0, np.int64)
+        self.whist = np.zeros((0, nh))
+        self.wkeys = np.zeros(0, np.int64)
+        self.overlap = np.zeros(0)
+        self.woverlap = np.zeros(0)
+        self.out = np.zeros((0, 12))
+        self.n_rebuilds = 0
+        self._exclusion_dirty = True
+        self._walls_version = -1
+        self._n = -1
+
+    # ------------------------------------------------------------------ setup
+    def setup(self, sim) -> None:
+        st = sim.state
+        law = self.law
+        self.params = np.ascontiguousarray(law.parameter_table(), dtype=float)
+        self.nmat = int(law.n_materials)
+        if self.params.ndim != 2 or self.params.shape[0] != self.nmat ** 2:
+            raise ValueError(f"{type(law).__name__}.parameter_table() must have n_materials^2 "
+                             f"= {self.nmat ** 2} rows; got shape {self.params.shape}")
+        law.check_materials(st.material, "particle material")
+        self.loops = loops_for(law.kernel())
+        self.bond_laws = [b for b in sim.bond_laws if getattr(b, "excludes_contact", True)]
+        if self._n != st.n:
+            self._n = st.n
+            self.keys = np.zeros(0, np.int64)
+            self.wkeys = np.zeros(0, np.int64)
+        self._setup_walls()
+        self._exclusion_dirty = True
+        self._force_rebuild = True
+
+    def _setup_walls(self) -> None:
+        walls = self.law.walls
+        for w in walls:
+            self.law.check_materials(np.array([w.material]), f"material of wall {w.name!r}")
+        self.planes = [w for w in walls if isinstance(w, PlaneWall)]
+        self.meshes = [w for w in walls if isinstance(w, MeshWall)]
+        self.wall_list = self.planes + self.meshes
+        npl = len(self.planes)
+        self.npl = npl
+        self.plane_n = np.array([w.normal for w in self.planes], float).reshape(npl, 3)
+        self.plane_pt = np.zeros((npl, 3))
+        vs, fs, off = [], [], 0
+        prim_wall = list(range(npl))
+        prim_mat = [w.material for w in self.planes]
+        self.mesh_vslices = []
+        for m, w in enumerate(self.meshes):
+            vs.append(w.vertices0)
+            fs.append(w.faces + off)
+            self.mesh_vslices.append(slice(off, off + len(w.vertices0)))
+            off += len(w.vertices0)
+            prim_wall += [npl + m] * w.n_faces
+            prim_mat += [w.material] * w.n_faces
+        self.verts = np.concatenate(vs) if vs else np.zeros((0, 3))
+        self.faces = np.concatenate(fs).astype(np.int64) if fs else np.zeros((0, 3), np.int64)
+        if self.faces.shape[0]:
+            topo = mesh_topology(self.faces, self.verts.shape[0])
+        else:
+            e = np.zeros(1, np.int64)
+            topo = (np.zeros((0, 3), np.int64), e, e[:0], e, e[:0])
+        (self.face_edges, self.edge_ptr, self.edge_tris, self.vert_ptr,
+         self.vert_tris) = topo
+        self.prim_wall = np.array(prim_wall, np.int64)
+        bounds = np.searchsorted(self.prim_wall, np.arange(len(self.planes) + len(self.meshes) + 1))
+        self.wall_prims = [slice(int(bounds[k]), int(bounds[k + 1]))
+                           for k in range(len(bounds) - 1)]
+        self.prim_mat = np.array(prim_mat, np.int64)
+        self.nprim = self.prim_wall.size
+        self.prim_vel = np.zeros((self.nprim, 3))
+        nw = len(self.wall_list)
+        self.wall_ref = np.zeros((nw, 3))
+        self.wall_F = np.zeros((nw, 3))
+        self.wall_M = np.zeros((nw, 3))
+        self.wall_maxov = np.zeros(nw)
+        self.wall_count = np.zeros(nw, np.int64)
+        self._offset_at_build = np.zeros((nw, 3))
+        self._walls_version = self.law._walls_version
+        self._sync_walls(0.0)
+
+    def _sync_walls(self, time: float) -> None:
+        for k, w in enumerate(self.planes):
+            self.plane_pt[k] = w.point
+        for m, w in enumerate(self.meshes):
+            np.add(w.vertices0, w.offset, out=self.verts[self.mesh_vslices[m]])
+        for k, w in enumerate(self.wall_list):
+            self.wall_ref[k] = w.reference_point
+            v = w.velocity_at(time)
+            self.prim_vel[self.wall_prims[k]] = v
+            w._v_now = v
+
+    # ------------------------------------------------------------------ lists
+    def _rebuild(self, st) -> None:
+        det = self.detector
+        det.update(st.pos, st.radius, force=True)
+        skin = det.skin
+        n = st.n
+        pairs = det.pairs
+        ci = np.ascontiguousarray(pairs[:, 0])
+        cj = np.ascontiguousarray(pairs[:, 1])
+        keys = ci * n + cj
+        hist = np.zeros((ci.size, self.nh))
+        _remap(self.keys, self.hist, keys, hist)
+        self.ci, self.cj, self.keys, self.hist = ci, cj, keys, hist
+        # walls
+        pp_, pk_ = plane_candidates(st.pos, st.radius, skin, self.plane_pt, self.plane_n)
+        tp, tt = triangle_candidates(st.pos, st.radius, skin, self.verts, self.faces,
+                                     parallel=self.faces.shape[0] * n > 10**7)
+        wp = np.concatenate([pp_, tp]).astype(np.int64)
+        wk = np.concatenate([pk_, tt + self.npl]).astype(np.int64)
+        wkeys = wp * max(self.nprim, 1) + wk
+        order = np.argsort(wkeys, kind="stable")
+        wp, wk, wkeys = wp[order], wk[order], wkeys[order]
+        whist = np.zeros((wp.size, self.nh))
+        _remap(self.wkeys, self.whist, wkeys, whist)
+        self.wp, self.wk, self.wkeys, self.whist = wp, wk, wkeys, whist
+        m, mw = ci.size, wp.size
+        self.out = np.zeros((m + mw, 12))
+        self.overlap = np.zeros(m)
+        self.woverlap = np.zeros(mw)
+        self.wcpoint = np.zeros((mw, 3))
+        ends = np.concatenate([ci, cj, wp])
+        rows = np.arange(m, dtype=np.int64)
+        codes = np.concatenate([2 * rows, 2 * rows + 1, 2 * (m + np.arange(mw, dtype=np.int64))])
+        self.ptr, self.ent = _csr_rows(ends, codes, n)
+        self._offset_at_build = np.array([w.offset for w in self.wall_list]).reshape(-1, 3)
+        self._exclusion_dirty = True
+        self.n_rebuilds += 1
+
+    def _update_exclusion(self, n: int) -> None:
+        ex = np.zeros(self.ci.size, bool)
+        if self.bond_laws and ex.size:
+            bk = [np.minimum(b.i, b.j)[b.intact] * n + np.maximum(b.i, b.j)[b.intact]
+                  for b in self.bond_laws]
+            bk = np.unique(np.concatenate(bk))
+            if bk.size:
+                pos = np.minimum(np.searchsorted(bk, self.keys), bk.size - 1)
+                ex = bk[pos] == self.keys
+        self.excluded = ex
+        self._exclusion_dirty = False
+
+    def bonds_broken(self) -> None:
+        """Bonds broke this step: the pairs they joined may now touch through the law."""
+        self._exclusion_dirty = True
+
+    # ------------------------------------------------------------------ step
+    def step(self, sim) -> None:
+        st = sim.state
+        if self._walls_version != self.law._walls_version:
+            self._setup_walls()
+            self._force_rebuild = True
+        time = sim.time
+        if self.wall_list:
+            self._sync_walls(time)
+            wall_moved = float(np.max(np.linalg.norm(
+                np.array([w.offset for w in self.wall_list]) - self._offset_at_build, axis=1)))
+        else:
+            wall_moved = 0.0
+        if self._force_rebuild or self.detector.needs_rebuild(st.pos, wall_moved):
+            self._force_rebuild = False
+            self._rebuild(st)
+        if self._exclusion_dirty:
+            self._update_exclusion(st.n)
+        dt = sim.dt
+        m = self.ci.size
+        par = m + self.wp.size >= PARALLEL_CONTACTS
+        pp = self.loops["pp"][1 if par else 0]
+        pp(self.ci, self.cj, self.excluded, st.pos, st.vel, st.omega, st.radius, st.mass,
+           st.material, self.nmat, self.params, self.hist, dt, self.out, self.overlap)
+        if self.wp.size:
+            pw = self.loops["pw"][1 if par else 0]
+            pw(self.wp, self.wk, self.npl, self.plane_pt, self.plane_n, self.verts, self.faces,
+               self.face_edges, self.edge_ptr, self.edge_tris, self.vert_ptr, self.vert_tris,
+               self.prim_vel, self.prim_mat, st.pos, st.vel, st.omega, st.radius, st.mass,
+               st.material, self.nmat, self.params, self.whist, dt, self.out, m,
+               self.wcpoint, self.woverlap)
+        gather(self.ptr, self.ent, self.out, st.force, st.torque, st.n >= 4096)
+        if self.wall_list:
+            self.wall_F.fill(0.0)
+            self.wall_M.fill(0.0)
+            self.wall_maxov.fill(0.0)
+            self.wall_count.fill(0)
+            _wall_totals(self.wk, self.prim_wall, self.out, m, self.wcpoint, self.woverlap,
+                         self.wall_ref, self.wall_F, self.wall_M, self.wall_maxov,
+                         self.wall_count)
+            for k, w in enumerate(self.wall_list):
+                w.force = self.wall_F[k].copy()
+                w.torque = self.wall_M[k].copy()
+                w.max_overlap = float(self.wall_maxov[k])
+                w.n_contacts = int(self.wall_count[k])
+                w._record(sim.step_count, time)
+                w.offset = w.offset + w._v_now * dt  # walls move with the particles
+
+    # ------------------------------------------------------------------ queries
+    def active_pairs(self):
+        """Touching particle pairs now: ``(i, j, overlap, force on i)``."""
+        a = self.overlap > 0
+        return self.ci[a], self.cj[a], self.overlap[a], self.out[:self.ci.size][a, 0:3]
+
+    def active_wall_contacts(self):
+        """Touching particle-wall pairs: ``(particle, wall index, overlap, force on particle)``."""
+        a = self.woverlap > 0
+        m = self.ci.size
+        return (self.wp[a], self.prim_wall[self.wk[a]], self.woverlap[a],
+                self.out[m:][a, 0:3])

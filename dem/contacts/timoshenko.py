@@ -36,7 +36,6 @@ from ..quaternion import (
     qrotate,
     qrotate_inv,
     scale,
-    sub,
 )
 from ..validation import check_positive, check_range
 from .base import BondedLaw
@@ -176,7 +175,7 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
     return nbroken
 
 
-def _incremental_impl(bi, bj, pos, vel, omega, dt, L0, k, geom, strength, tau_factor, qf,
+def _incremental_impl(bi, bj, pos, omega, dt, L0, k, geom, strength, tau_factor, qf,
                       fresh, intact, modes, break_step, step, floc, out):
     nbond = bi.shape[0]
     nbroken = 0
@@ -191,19 +190,27 @@ def _incremental_impl(bi, bj, pos, vel, omega, dt, L0, k, geom, strength, tau_fa
         xnew = scale(chord, 1.0 / l)
         f = floc[b]
         kax, kto, k1, k2, k3, k4 = k[b, 0], k[b, 1], k[b, 2], k[b, 3], k[b, 4], k[b, 5]
+        # carry the frame: smallest rotation old axis -> new axis, then the mean axial spin
+        qal = qfrom_two_vectors(qrotate(q, _E1), xnew)
+        qn = qmul(qal, q)
         if fresh[b]:
             fresh[b] = False
-            spin = 0.0
         else:
-            va = (vel[a, 0] * dt, vel[a, 1] * dt, vel[a, 2] * dt)
-            vb = (vel[c, 0] * dt, vel[c, 1] * dt, vel[c, 2] * dt)
             wa = (omega[a, 0] * dt, omega[a, 1] * dt, omega[a, 2] * dt)
             wb = (omega[c, 0] * dt, omega[c, 1] * dt, omega[c, 2] * dt)
-            dl = qrotate_inv(q, sub(va, vb))  # d_a - d_b, local
-            ta = qrotate_inv(q, wa)
-            tb = qrotate_inv(q, wb)
-            dy = dl[1]
-            dz = dl[2]
+            spin = 0.5 * ((wa[0] + wb[0]) * xnew[0] + (wa[1] + wb[1]) * xnew[1]
+                          + (wa[2] + wb[2]) * xnew[2])
+            if spin != 0.0:
+                qn = qmul(qexp(scale(xnew, spin)), qn)
+            # increments are expressed in the mid-step frame (second-order objective)
+            qmid = qnormalize(qmul(qpow_half(qmul(qn, qconj(q))), q))
+            ta = qrotate_inv(qmid, wa)
+            tb = qrotate_inv(qmid, wb)
+            # the relative transverse displacement is the exact chord rotation psi times L0,
+            # so a rigid rotation bends nothing, whatever the step or the stretch
+            psi = qrotate_inv(qmid, qlog(qal))
+            dy = -L0[b] * psi[2]  # d_ay - d_by
+            dz = L0[b] * psi[1]  # d_az - d_bz
             f[1] += k1 * dy + k2 * (ta[2] + tb[2])
             f[5] += k2 * dy + k3 * ta[2] + k4 * tb[2]
             f[11] += k2 * dy + k4 * ta[2] + k3 * tb[2]
@@ -211,18 +218,12 @@ def _incremental_impl(bi, bj, pos, vel, omega, dt, L0, k, geom, strength, tau_fa
             f[4] += -k2 * dz + k3 * ta[1] + k4 * tb[1]
             f[10] += -k2 * dz + k4 * ta[1] + k3 * tb[1]
             f[3] += kto * (ta[0] - tb[0])
-            spin = 0.5 * ((wa[0] + wb[0]) * xnew[0] + (wa[1] + wb[1]) * xnew[1]
-                          + (wa[2] + wb[2]) * xnew[2])
         f[6] = kax * (l - L0[b])
         f[0] = -f[6]
         f[7] = -f[1]
         f[8] = -f[2]
         f[9] = -f[3]
-        # carry the frame: smallest rotation old axis -> new axis, then the mean spin
-        q = qmul(qfrom_two_vectors(qrotate(q, _E1), xnew), q)
-        if spin != 0.0:
-            q = qmul(qexp(scale(xnew, spin)), q)
-        q = qnormalize(q)
+        q = qnormalize(qn)
         for m in range(4):
             qf[b, m] = q[m]
         mode = _failure_mode(f, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3], tau_factor,
@@ -424,7 +425,7 @@ class TimoshenkoBond(BondedLaw):
                            self.mode, self.break_step, step, self.floc, self.out)
         else:
             kern = _incr_parallel if par else _incr_serial
-            nbroken = kern(self.i, self.j, state.pos, state.vel, state.omega, dt, self.L0,
+            nbroken = kern(self.i, self.j, state.pos, state.omega, dt, self.L0,
                            self.k, self.geom, self.strength, self.tau_factor, self.qframe,
                            self.fresh, self.intact, self.mode, self.break_step, step,
                            self.floc, self.out)

@@ -39,6 +39,17 @@ PARALLEL_CONTACTS = 8192
 _LOOPS: dict = {}
 
 
+@nb.njit(cache=True, inline="always")
+def _inward_normal(verts, faces, t):
+    """Minus the unit face normal (right-hand rule): into a closed outward-wound mesh."""
+    a, b, c = faces[t, 0], faces[t, 1], faces[t, 2]
+    u = (verts[b, 0] - verts[a, 0], verts[b, 1] - verts[a, 1], verts[b, 2] - verts[a, 2])
+    v = (verts[c, 0] - verts[a, 0], verts[c, 1] - verts[a, 1], verts[c, 2] - verts[a, 2])
+    w = cross(u, v)
+    ln = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+    return (-w[0] / ln, -w[1] / ln, -w[2] / ln)
+
+
 def _make_loops(kernel):
     """Compile (once per kernel and process) the pair and wall loops around ``kernel``."""
 
@@ -108,11 +119,14 @@ def _make_loops(kernel):
                 q, region = closest_on_tri(x, verts, faces, t)
                 dvec = (q[0] - x[0], q[1] - x[1], q[2] - x[2])
                 dist = math.sqrt(dvec[0] ** 2 + dvec[1] ** 2 + dvec[2] ** 2)
-                if dist > 0.0 and r - dist > 0.0 and owns_contact(
+                if r - dist > 0.0 and owns_contact(
                         x, verts, faces, face_edges, edge_ptr, edge_tris, vert_ptr, vert_tris,
                         t, region):
                     ov = r - dist
-                    n = (dvec[0] / dist, dvec[1] / dist, dvec[2] / dist)
+                    if dist > 1e-12 * r:
+                        n = (dvec[0] / dist, dvec[1] / dist, dvec[2] / dist)
+                    else:  # centre on the surface: push out along the face normal
+                        n = _inward_normal(verts, faces, t)
                     arm = dist
                 else:
                     n = zero

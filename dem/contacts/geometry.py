@@ -4,6 +4,9 @@
 (Ericson, Real-Time Collision Detection, 5.1.5): 0 the face, 1-3 the edges
 ``ab``, ``bc``, ``ca``, 4-6 the vertices ``a``, ``b``, ``c``. The region decides
 which triangle owns a contact on a shared edge or vertex (see ``dem.walls``).
+A point within a relative ``SNAP`` (barycentric) of an edge or vertex is put in
+that region, so two triangles sharing the edge agree on points on the seam
+(a sphere exactly above the diagonal of a square face gets one contact).
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import numba as nb
 
 _JIT = dict(cache=True, inline="always")
 
+SNAP = 1e-9
 #: local vertex pair of each edge region 1-3, and the vertex of regions 4-6
 EDGE_VERTS = ((0, 1), (1, 2), (2, 0))
 
@@ -20,6 +24,16 @@ EDGE_VERTS = ((0, 1), (1, 2), (2, 0))
 def _comb(a, ab, ac, v, w):
     return (a[0] + v * ab[0] + w * ac[0], a[1] + v * ab[1] + w * ac[1],
             a[2] + v * ab[2] + w * ac[2])
+
+
+@nb.njit(**_JIT)
+def _snap_edge(t, edge, v0, v1):
+    """Region of a point at parameter ``t`` along an edge from vertex v0 to v1."""
+    if t < SNAP:
+        return v0
+    if t > 1.0 - SNAP:
+        return v1
+    return edge
 
 
 @nb.njit(**_JIT)
@@ -40,7 +54,7 @@ def closest_point_triangle(p, a, b, c):
     vc = d1 * d4 - d3 * d2
     if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
         v = d1 / (d1 - d3)
-        return _comb(a, ab, ac, v, 0.0), 1
+        return _comb(a, ab, ac, v, 0.0), _snap_edge(v, 1, 4, 5)
     cp = (p[0] - c[0], p[1] - c[1], p[2] - c[2])
     d5 = ab[0] * cp[0] + ab[1] * cp[1] + ab[2] * cp[2]
     d6 = ac[0] * cp[0] + ac[1] * cp[1] + ac[2] * cp[2]
@@ -49,16 +63,25 @@ def closest_point_triangle(p, a, b, c):
     vb = d5 * d2 - d1 * d6
     if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
         w = d2 / (d2 - d6)
-        return _comb(a, ab, ac, 0.0, w), 3
+        return _comb(a, ab, ac, 0.0, w), _snap_edge(w, 3, 4, 6)
     va = d3 * d6 - d5 * d4
     if va <= 0.0 and (d4 - d3) >= 0.0 and (d5 - d6) >= 0.0:
         w = (d4 - d3) / ((d4 - d3) + (d5 - d6))
         return (b[0] + w * (c[0] - b[0]), b[1] + w * (c[1] - b[1]),
-                b[2] + w * (c[2] - b[2])), 2
+                b[2] + w * (c[2] - b[2])), _snap_edge(w, 2, 5, 6)
     denom = 1.0 / (va + vb + vc)
     v = vb * denom
     w = vc * denom
-    return _comb(a, ab, ac, v, w), 0
+    u = 1.0 - v - w
+    region = 0
+    if min(u, v, w) < SNAP:  # on a seam: the edge opposite the smallest coordinate
+        if u <= v and u <= w:
+            region = _snap_edge(v / (v + w), 2, 5, 6)  # edge bc
+        elif v <= w:
+            region = _snap_edge(w / (u + w), 3, 4, 6)  # edge ca, measured from a
+        else:
+            region = _snap_edge(v / (u + v), 1, 4, 5)  # edge ab
+    return _comb(a, ab, ac, v, w), region
 
 
 @nb.njit(**_JIT)

@@ -7,6 +7,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .breakage import BreakageLog, particle_damage
 from .errors import InputError, InstabilityError, NotStaticError
 from .integrator import leapfrog_parallel, leapfrog_serial, nonfinite_particles
 from .loads import PointLoad
@@ -61,6 +62,7 @@ class Simulation:
         self.extra_stages: list[tuple[int, Stage]] = []
         self.operations: list[tuple[int, Callable]] = []
         self.recorders: list = []  # dem.io recorders: begun at each run start, kept on abort
+        self.breakage = BreakageLog()  # every broken bond: step, time, mode, location
         self.step_count = 0
         self.time = 0.0
         self.max_speed = 0.0
@@ -286,7 +288,16 @@ class Simulation:
         raise err
 
     def on_bonds_broken(self, law, count: int) -> None:
-        """Hook called by the bond stage when bonds break (contacts override it)."""
+        """Hook called by the bond stage when bonds break: log them, and let the contact
+        laws treat the freed pairs in this same step (breakage hands over to contact)."""
+        self.breakage.record(self, law)
+        for c in self.contact_laws:
+            if hasattr(c, "bonds_broken"):
+                c.bonds_broken(self, law)
+
+    def particle_damage(self) -> np.ndarray:
+        """Damage ``D_m = 1 - B/B0`` per particle (NaN where a particle never had bonds)."""
+        return particle_damage(self)
 
     # ------------------------------------------------------------------ static
     def solve_static(self, apply: bool = False) -> StaticResult:

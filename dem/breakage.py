@@ -1,0 +1,84 @@
+"""Record of broken bonds and per-particle damage.
+
+Every bond that breaks is logged once, in the step it breaks: step, time (s),
+failure mode (see :data:`dem.contacts.base.BOND_MODES`), which law and bond,
+its two particles and where it broke (m). The location is the point between
+the two spheres on the line of centres, ``x_i + r_i / (r_i + r_j) (x_j - x_i)``,
+at the breaking step. Damage per particle is ``D_m = 1 - B / B0`` (spec
+section 9): intact bonds now over bonds at creation, NaN for a particle that
+never had a bond.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .contacts.base import BOND_MODES
+
+_FIELDS = ("step", "time", "mode", "law", "bond", "i", "j", "x", "y", "z")
+
+
+class BreakageLog:
+    """Append-only log of broken bonds; :meth:`arrays` returns it as columns."""
+
+    def __init__(self):
+        self._chunks: list[np.ndarray] = []
+        self.n = 0
+
+    def record(self, sim, law) -> int:
+        """Log the bonds of ``law`` that broke in the current step; return how many."""
+        idx = np.flatnonzero(law.break_step == sim.step_count)
+        if idx.size == 0:
+            return 0
+        st = sim.state
+        i, j = law.i[idx], law.j[idx]
+        ri, rj = st.radius[i], st.radius[j]
+        loc = st.pos[i] + (ri / (ri + rj))[:, None] * (st.pos[j] - st.pos[i])
+        law_id = next((k for k, b in enumerate(sim.bond_laws) if b is law), -1)
+        rows = np.empty((idx.size, len(_FIELDS)))
+        rows[:, 0] = sim.step_count
+        rows[:, 1] = sim.time
+        rows[:, 2] = law.mode[idx]
+        rows[:, 3] = law_id
+        rows[:, 4] = idx
+        rows[:, 5] = i
+        rows[:, 6] = j
+        rows[:, 7:10] = loc
+        self._chunks.append(rows)
+        self.n += idx.size
+        return int(idx.size)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Columns ``step, time, mode, law, bond, i, j`` and ``location`` (n, 3)."""
+        rows = np.concatenate(self._chunks) if self._chunks else np.zeros((0, len(_FIELDS)))
+        out = {k: rows[:, c] for c, k in enumerate(_FIELDS[:7])}
+        for k in ("step", "mode", "law", "bond", "i", "j"):
+            out[k] = out[k].astype(np.int64)
+        out["location"] = rows[:, 7:10]
+        return out
+
+    def counts_by_mode(self) -> dict[str, int]:
+        """Number of broken bonds per failure mode name."""
+        modes = self.arrays()["mode"]
+        return {BOND_MODES[m]: int(np.count_nonzero(modes == m)) for m in range(1, 5)}
+
+    def __len__(self) -> int:
+        return self.n
+
+
+def bonds_per_particle(sim, intact_only: bool = True) -> np.ndarray:
+    """Bonds each particle has, counted over every bond law (int array of n)."""
+    n = sim.state.n
+    count = np.zeros(n, np.int64)
+    for law in sim.bond_laws:
+        keep = law.intact if intact_only else np.ones(law.n_bonds, bool)
+        count += np.bincount(law.i[keep], minlength=n) + np.bincount(law.j[keep], minlength=n)
+    return count
+
+
+def particle_damage(sim) -> np.ndarray:
+    """``D_m = 1 - B / B0`` per particle (NaN where ``B0 = 0``)."""
+    b0 = bonds_per_particle(sim, intact_only=False)
+    b = bonds_per_particle(sim, intact_only=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(b0 > 0, 1.0 - b / np.maximum(b0, 1), np.nan)

@@ -13,6 +13,7 @@ import sys
 #: subcommand name -> (module, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "verify": ("dem.verification.command", "run the beam-theory verification cases A-F"),
+    "run": ("dem.scene_command", "run a scene file: dem run SCENE.toml --out DIR [--resume]"),
 }
 
 

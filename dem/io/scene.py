@@ -1,0 +1,760 @@
+"""Scene files: a simulation described in TOML, validated whole before any step runs.
+
+A scene has these tables (lengths m, forces N, times s, stresses Pa)::
+
+    title = "Steel cantilever"          # optional
+    seed = 1                            # default seed (bond strengths, packers)
+
+    [simulation]                        # solver settings
+    dt_safety = 0.8                     # or dt = 2e-6
+    damping = 0.05
+    gravity = [0, 0, -9.81]             # optional
+
+    [particles]                         # exactly one source sub-table
+    radius = 0.025
+    density = 7850
+    [particles.line]                    # line | ring | plate_grid | portal_frame |
+    n = 21                              # points | file | packing
+    length = 1.0
+
+    [[bonds]]                           # one table per bond group
+    group = "line"                      # builder group, "all", pairs = [[0, 1], ...],
+    law = "timoshenko"                  # pairs_file = "bonds.csv" or eta = 1.0
+    E = 200e9
+    nu = 0.3
+
+    [[supports]]
+    nodes = "start"                     # a builder node set, ids = [...], box = [lo, hi]
+    dofs = "all"                        # or "all", "box"
+    [[loads]]
+    nodes = "end"
+    force = [0, -1000, 0]
+    ramp_time = 1e-3
+
+    [[series]]                          # named scalar probes for CSV, rerun and progress
+    name = "tip_uy"
+    quantity = "displacement"           # displacement | position | velocity | rotation |
+    nodes = "end"                       # force | kinetic_energy | broken_bonds
+    component = "y"                     # x | y | z | magnitude
+    reduce = "mean"                     # mean | sum | max | min
+
+    [run]
+    steps = 20000                       # or until = 0.02, or static = true (tol, max_steps)
+
+    [[recorders]]
+    type = "rerun"                      # rerun | csv | vtk | checkpoint
+    every = 200                         # or interval = 1e-4 (s)
+
+Every parameter name is checked (an unknown one is named, with the closest
+valid name) and every value is checked against its range, and the time step
+against the critical one, before anything runs.
+"""
+
+from __future__ import annotations
+
+import difflib
+import inspect
+import os
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import DemError, InputError
+from ..validation import check_range
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+BUILDERS = ("line", "ring", "plate_grid", "portal_frame", "points", "file", "packing")
+RECORDERS = ("rerun", "csv", "vtk", "checkpoint")
+QUANTITIES = ("displacement", "position", "velocity", "rotation", "force", "kinetic_energy",
+              "broken_bonds", "time")
+COMPONENTS = {"x": 0, "y": 1, "z": 2, "magnitude": None}
+REDUCERS = {"mean": np.mean, "sum": np.sum, "max": np.max, "min": np.min}
+
+_TOP = ("title", "description", "seed", "simulation", "particles", "bonds", "supports",
+        "loads", "series", "run", "recorders", "output")
+_SIM = ("dt", "dt_safety", "damping", "gravity", "allow_unstable_dt", "stability_guard")
+_PARTICLES = ("radius", "density", "material") + BUILDERS
+_RUN = ("steps", "until", "static", "tol", "max_steps")
+_OUTPUT = ("progress", "final_snapshot", "plots")
+_SELECT = ("nodes", "ids", "box")
+
+
+# --------------------------------------------------------------------------- results
+@dataclass
+class Scene:
+    """A validated scene: the simulation built from it and what to run and record."""
+
+    sim: Any
+    path: Path | None
+    title: str
+    run: dict
+    recorders: list[dict]
+    series: dict[str, Callable]
+    output: dict
+    nodes: dict[str, np.ndarray] = field(default_factory=dict)
+    raw: dict = field(default_factory=dict)
+
+    def total_steps(self) -> int | None:
+        """Steps from 0 the run takes (``None`` for a run until static)."""
+        if "steps" in self.run:
+            return int(self.run["steps"])
+        if "until" in self.run:
+            return int(np.ceil(self.run["until"] / self.sim.dt - 1e-9))
+        return None
+
+
+# --------------------------------------------------------------------------- helpers
+class _Table:
+    """One TOML table: unknown names are refused, values are read with named checks."""
+
+    def __init__(self, data: Any, where: str, allowed: tuple[str, ...]):
+        if not isinstance(data, dict):
+            raise InputError(f"{where} must be a table (key = value lines); got "
+                             f"{type(data).__name__}")
+        self.data = data
+        self.where = where
+        for key in data:
+            if key not in allowed:
+                raise InputError(unknown_message(key, where, allowed))
+
+    def name(self, key: str) -> str:
+        return f"{self.where}.{key}" if self.where else key
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def raw(self, key: str, default: Any = None) -> Any:
+        return self.data.get(key, default)
+
+    def number(self, key: str, default: Any = ..., low=None, high=None, *, low_inc=True,
+               high_inc=True, allow_inf=False, integer=False) -> Any:
+        if key not in self.data:
+            if default is ...:
+                raise InputError(f"{self.name(key)} is required")
+            return default
+        v = self.data[key]
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            raise InputError(f"{self.name(key)} = {v!r} must be a number")
+        check_range(self.name(key), v, low, high, low_inclusive=low_inc,
+                    high_inclusive=high_inc, allow_inf=allow_inf)
+        if integer:
+            if int(v) != v:
+                raise InputError(f"{self.name(key)} = {v!r} must be a whole number")
+            return int(v)
+        return float(v)
+
+    def vector(self, key: str, length: int, default: Any = ...) -> np.ndarray | None:
+        if key not in self.data:
+            if default is ...:
+                raise InputError(f"{self.name(key)} is required")
+            return default
+        v = self.data[key]
+        try:
+            arr = np.asarray(v, float)
+        except (TypeError, ValueError):
+            raise InputError(f"{self.name(key)} = {v!r} must be a list of {length} numbers"
+                             ) from None
+        if arr.shape != (length,):
+            raise InputError(f"{self.name(key)} = {v!r} must be a list of {length} numbers")
+        check_range(self.name(key), arr)
+        return arr
+
+    def choice(self, key: str, options, default: Any = ...) -> Any:
+        if key not in self.data:
+            if default is ...:
+                raise InputError(f"{self.name(key)} is required; one of {tuple(options)}")
+            return default
+        v = self.data[key]
+        if v not in options:
+            hint = difflib.get_close_matches(str(v), [str(o) for o in options], 1)
+            more = f"; did you mean {hint[0]!r}?" if hint else ""
+            raise InputError(f"{self.name(key)} = {v!r} is not one of {tuple(options)}{more}")
+        return v
+
+    def boolean(self, key: str, default: bool) -> bool:
+        v = self.data.get(key, default)
+        if not isinstance(v, bool):
+            raise InputError(f"{self.name(key)} = {v!r} must be true or false")
+        return v
+
+    def string(self, key: str, default: Any = ...) -> Any:
+        if key not in self.data:
+            if default is ...:
+                raise InputError(f"{self.name(key)} is required")
+            return default
+        v = self.data[key]
+        if not isinstance(v, str):
+            raise InputError(f"{self.name(key)} = {v!r} must be a string")
+        return v
+
+
+def unknown_message(key: str, where: str, allowed) -> str:
+    """``unknown parameter 'dampng' in [simulation]; did you mean 'damping'? Allowed: ...``"""
+    hint = difflib.get_close_matches(key, list(allowed), n=1, cutoff=0.6)
+    msg = f"unknown parameter {key!r}" + (f" in [{where}]" if where else " at the top level")
+    msg += f"; did you mean {hint[0]!r}?" if hint else "."
+    return msg + f" Allowed: {', '.join(allowed)}"
+
+
+def _tables(doc: dict, key: str) -> list:
+    v = doc.get(key, [])
+    if isinstance(v, dict):
+        return [v]
+    if not isinstance(v, list) or not all(isinstance(t, dict) for t in v):
+        raise InputError(f"[[{key}]] must be a list of tables")
+    return v
+
+
+def _wrap(where: str, fn: Callable, *args, **kw):
+    """Call a constructor; re-raise its error with the scene location in front."""
+    try:
+        return fn(*args, **kw)
+    except DemError as exc:
+        raise InputError(f"{where}: {exc}") from None
+    except (ValueError, TypeError) as exc:
+        raise InputError(f"{where}: {exc}") from None
+
+
+# --------------------------------------------------------------------------- loading
+def read_scene(path: str | os.PathLike) -> dict:
+    """Parse a TOML scene file (syntax errors name the line)."""
+    path = Path(path)
+    if not path.exists():
+        raise InputError(f"scene file {path} does not exist")
+    try:
+        with open(path, "rb") as fh:
+            return tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{path.name} is not valid TOML: {exc}") from None
+
+
+def load_scene(source: str | os.PathLike | dict, *, base: str | os.PathLike | None = None
+               ) -> Scene:
+    """Read, validate and build a scene from a TOML file (or an already parsed dict).
+
+    Returns a :class:`Scene` whose ``sim`` is ready to run. Relative file paths in the
+    scene are taken from the scene file's folder (or ``base``).
+    """
+    if isinstance(source, dict):
+        doc, path = source, None
+        root = Path(base) if base is not None else Path.cwd()
+    else:
+        path = Path(source)
+        doc = read_scene(path)
+        root = Path(base) if base is not None else path.parent
+    top = _Table(doc, "", _TOP)
+    seed = top.number("seed", 0, 0, None, integer=True)
+    title = top.string("title", path.stem if path else "scene")
+
+    state, structure_bonds, nodes = _particles(doc.get("particles"), root, seed)
+    simt = _Table(doc.get("simulation", {}), "simulation", _SIM)
+    from ..simulation import Simulation
+
+    dt = simt.number("dt", None, 0.0, None, low_inc=False)
+    sim = _wrap("[simulation]", Simulation, state, dt=dt,
+                damping=simt.number("damping", 0.0, 0.0, 1.0, high_inc=False),
+                gravity=simt.vector("gravity", 3, None),
+                dt_safety=simt.number("dt_safety", 0.8, 0.0, 1.0, low_inc=False),
+                allow_unstable_dt=simt.boolean("allow_unstable_dt", False))
+    guard = simt.raw("stability_guard", 0.5)
+    if guard is not False:
+        frac = simt.number("stability_guard", 0.5, 0.0, None, low_inc=False)
+        from .stability import StabilityGuard
+
+        StabilityGuard(frac).attach(sim)
+
+    tables = _tables(doc, "bonds")
+    for k, bt in enumerate(tables):
+        _bonds(sim, bt, k, structure_bonds, seed, root)
+    for k, t in enumerate(_tables(doc, "supports")):
+        _support(sim, t, k, nodes)
+    for k, t in enumerate(_tables(doc, "loads")):
+        _load(sim, t, k, nodes)
+    series = {}
+    for k, t in enumerate(_tables(doc, "series")):
+        name, fn = _series(sim, t, k, nodes)
+        if name in series:
+            raise InputError(f"[[series]] #{k + 1}: name {name!r} is used twice")
+        series[name] = fn
+    run = _run(doc.get("run"))
+    recs = [_recorder(t, k, root) for k, t in enumerate(_tables(doc, "recorders"))]
+    outt = _Table(doc.get("output", {}), "output", _OUTPUT)
+    output = {"progress": outt.boolean("progress", True),
+              "final_snapshot": outt.boolean("final_snapshot", True),
+              "plots": outt.boolean("plots", True)}
+    _check_time_step(sim)
+    scene = Scene(sim, path, title, run, recs, series, output, nodes, doc)
+    for fn_name, fn in series.items():  # evaluate once: a bad probe fails now, not mid-run
+        _wrap(f"[[series]] {fn_name!r}", fn, sim)
+    return scene
+
+
+def _check_time_step(sim) -> None:
+    """The scene's dt against the critical step, named as a scene parameter."""
+    try:
+        _ = sim.pipeline
+        est = sim.time_step_estimate()
+        dt = sim.dt
+    except DemError as exc:
+        raise InputError(f"[simulation]: {exc}") from None
+    if dt > est.critical and not sim.allow_unstable_dt:
+        raise InputError(
+            f"simulation.dt = {dt:.4g} s is outside the allowed range (0, {est.critical:.4g}] "
+            f"s: above the critical time step ({est}). Lower dt, or leave it out to use "
+            "dt_safety times the critical step (allow_unstable_dt = true insists).")
+
+
+# --------------------------------------------------------------------------- particles
+def _particles(data, root: Path, seed: int):
+    from ..state import ParticleState
+
+    if data is None:
+        raise InputError("the scene has no [particles] table (an empty specimen)")
+    t = _Table(data, "particles", _PARTICLES)
+    sources = [b for b in BUILDERS if t.has(b)]
+    if len(sources) != 1:
+        raise InputError("[particles] needs exactly one source table, one of "
+                         f"{', '.join(f'[particles.{b}]' for b in BUILDERS)}; got "
+                         f"{sources or 'none'}")
+    kind = sources[0]
+    where = f"particles.{kind}"
+    bonds: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    nodes: dict[str, np.ndarray] = {}
+    radius = density = material = None
+    sub = t.raw(kind)
+    if kind in ("line", "ring", "plate_grid", "portal_frame"):
+        from .. import structures
+
+        allowed = {"line": ("n", "length", "direction", "start"),
+                   "ring": ("n", "radius", "center"),
+                   "plate_grid": ("a", "b", "ea", "eb"),
+                   "portal_frame": ("height", "span", "n_column", "n_beam")}[kind]
+        bt = _Table(sub, where, allowed)
+        kw = {}
+        for key in allowed:
+            if not bt.has(key):
+                continue
+            v = bt.raw(key)
+            if key in ("direction", "start", "center"):
+                kw[key] = tuple(bt.vector(key, 3))
+            elif key in ("n", "ea", "eb", "n_column", "n_beam"):
+                kw[key] = bt.number(key, ..., 1, None, integer=True)
+            else:
+                kw[key] = bt.number(key, ..., 0.0, None, low_inc=False)
+            del v
+        st = _wrap(f"[{where}]", getattr(structures, kind), **kw)
+        pos = st.positions
+        bonds, nodes = dict(st.bonds), dict(st.nodes)
+    elif kind == "points":
+        pt = _Table(sub, where, ("positions", "radius", "density", "material"))
+        pos = _array(pt, "positions", (-1, 3))
+        radius = _array(pt, "radius", None) if pt.has("radius") else None
+        density = _array(pt, "density", None) if pt.has("density") else None
+        material = _array(pt, "material", None) if pt.has("material") else None
+    elif kind == "file":
+        ft = _Table(sub, where, ("path",))
+        pos, radius, density, material = _read_particles(root / ft.string("path"), where)
+    else:
+        pos, radius = _packing(sub, where, seed)
+    if pos.shape[0] == 0:
+        raise InputError(f"[{where}] gives 0 particles: the specimen is empty (at least 1 "
+                         "particle is needed)")
+    n = pos.shape[0]
+    given = {"radius": radius, "density": density, "material": material}
+    for name in given:
+        if t.has(name):
+            if given[name] is not None:
+                raise InputError(f"particles.{name} is given twice: in [particles] and by "
+                                 f"[{where}]; keep one")
+            given[name] = _array(t, name, None)
+    radius, density, material = given["radius"], given["density"], given["material"]
+    if radius is None:
+        raise InputError("particles.radius is required (m): a number or one per particle")
+    if density is None:
+        raise InputError("particles.density is required (kg/m^3): a number or one per "
+                         "particle; fixed particles need a mass too")
+    for name, arr in (("radius", radius), ("density", density)):
+        a = np.broadcast_to(np.asarray(arr, float), (n,)) if np.ndim(arr) == 0 or \
+            np.size(arr) == n else None
+        if a is None:
+            raise InputError(f"particles.{name} has {np.size(arr)} values for {n} particles")
+        bad = np.flatnonzero(~(np.isfinite(a) & (a > 0)))
+        if bad.size:
+            extra = (" (every particle needs a mass, fixed ones too)"
+                     if name == "density" else "")
+            raise InputError(f"particles.{name} = {a[bad[0]]:g} (particle {bad[0]}) is "
+                             f"outside the allowed range (0, inf){extra}")
+    state = _wrap("[particles]", ParticleState, pos, radius, density,
+                  material=None if material is None else np.asarray(material, np.int64))
+    return state, bonds, nodes
+
+
+def _array(t: _Table, key: str, shape) -> np.ndarray:
+    v = t.raw(key)
+    try:
+        arr = np.asarray(v, float)
+    except (TypeError, ValueError):
+        raise InputError(f"{t.name(key)} must be numbers") from None
+    if shape is not None and arr.size == 0:
+        return arr.reshape(0, shape[1])
+    if shape is not None and (arr.ndim != 2 or arr.shape[1] != shape[1]):
+        raise InputError(f"{t.name(key)} must be a list of [x, y, z] rows; got shape "
+                         f"{arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{t.name(key)} has values that are not finite")
+    return arr
+
+
+def _read_particles(path: Path, where: str):
+    """CSV with a header naming x, y, z, radius and optionally density, material; or an
+    npz with ``positions`` and ``radii`` (a saved packing)."""
+    if not path.exists():
+        raise InputError(f"{where}.path: {path} does not exist")
+    if path.suffix == ".npz":
+        with np.load(path) as z:
+            keys = set(z.files)
+            if not {"positions", "radii"} <= keys:
+                raise InputError(f"{path.name} must hold arrays 'positions' and 'radii'; has "
+                                 f"{sorted(keys)}")
+            return (np.asarray(z["positions"], float), np.asarray(z["radii"], float),
+                    z["density"] if "density" in keys else None,
+                    z["material"] if "material" in keys else None)
+    with open(path, encoding="utf-8") as fh:
+        head = [h.strip() for h in fh.readline().split(",")]
+    missing = [c for c in ("x", "y", "z") if c not in head]
+    if missing:
+        raise InputError(f"{path.name}: the header must name columns x, y, z (and radius, "
+                         f"density, material if given); missing {missing}")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    col = {h: data[:, k] for k, h in enumerate(head)}
+    pos = np.column_stack([col["x"], col["y"], col["z"]])
+    return pos, col.get("radius"), col.get("density"), col.get("material")
+
+
+def _packing(sub, where: str, seed: int):
+    try:
+        from ..packing import CollectiveRearrangement
+        from ..packing.moulds import mould_from_dict
+    except ImportError:  # pragma: no cover - the packers ship with the package
+        raise InputError(f"[{where}] needs dem.packing, which is not available") from None
+    pt = _Table(sub, where, ("mould", "packer", "r_min", "r_max", "seed", "initial_porosity",
+                             "target_overlap", "max_iterations"))
+    packer = pt.choice("packer", ("collective_rearrangement",), "collective_rearrangement")
+    del packer
+    mould_desc = pt.raw("mould")
+    if not isinstance(mould_desc, dict):
+        raise InputError(f"{where}.mould must be a table, e.g. {{kind = \"cylinder\", "
+                         "diameter = 0.05, height = 0.1, base = [0, 0, 0]}")
+    desc = dict(mould_desc)
+    if desc.get("kind") == "cylinder":
+        desc.setdefault("base", [0.0, 0.0, 0.0])
+    mould = _wrap(f"{where}.mould", mould_from_dict, desc)
+    kw = {k: pt.number(k, ..., 0.0, None, low_inc=False) for k in ("r_min", "r_max")}
+    for k in ("initial_porosity", "target_overlap"):
+        if pt.has(k):
+            kw[k] = pt.number(k)
+    if pt.has("max_iterations"):
+        kw["max_iterations"] = pt.number("max_iterations", integer=True)
+    packer_obj = _wrap(f"[{where}]", CollectiveRearrangement, **kw)
+    packing = _wrap(f"[{where}]", packer_obj.pack, mould,
+                    seed=pt.number("seed", seed, 0, None, integer=True))
+    return packing.positions, packing.radii
+
+
+# --------------------------------------------------------------------------- bonds
+def bond_laws() -> dict[str, type]:
+    """Bond laws a scene may name: ``law = "<name>"``."""
+    from ..contacts import TimoshenkoBond
+
+    laws: dict[str, type] = {"timoshenko": TimoshenkoBond}
+    try:
+        from .. import contacts
+
+        for obj in vars(contacts).values():
+            if isinstance(obj, type) and getattr(obj, "name", None) and \
+                    hasattr(obj, "bind") and obj.name not in laws:
+                laws[obj.name] = obj
+    except ImportError:  # pragma: no cover
+        pass
+    return laws
+
+
+def _bonds(sim, data, k: int, structure_bonds: dict, seed: int, root: Path) -> None:
+    laws = bond_laws()
+    where = f"bonds #{k + 1}"
+    law_name = data.get("law", "timoshenko") if isinstance(data, dict) else None
+    if law_name not in laws:
+        hint = difflib.get_close_matches(str(law_name), list(laws), 1)
+        more = f"; did you mean {hint[0]!r}?" if hint else ""
+        raise InputError(f"{where}.law = {law_name!r} is not one of {tuple(laws)}{more}")
+    cls = laws[law_name]
+    params = [p for p in inspect.signature(cls.__init__).parameters if p != "self"]
+    selectors = ("group", "pairs", "pairs_file", "eta")
+    t = _Table(data, where, ("law",) + selectors + tuple(params))
+    chosen = [s for s in selectors if t.has(s)]
+    if len(chosen) != 1:
+        raise InputError(f"[{where}] needs exactly one of group, pairs, pairs_file or eta "
+                         f"(which particles to bond); got {chosen or 'none'}")
+    n = sim.state.n
+    how = chosen[0]
+    if how == "group":
+        g = t.raw("group")
+        if g == "all" and structure_bonds:
+            i = np.concatenate([b[0] for b in structure_bonds.values()])
+            j = np.concatenate([b[1] for b in structure_bonds.values()])
+        elif g in structure_bonds:
+            i, j = structure_bonds[g]
+        else:
+            opts = tuple(structure_bonds) + (("all",) if structure_bonds else ())
+            hint = difflib.get_close_matches(str(g), list(opts), 1)
+            more = f"; did you mean {hint[0]!r}?" if hint else ""
+            raise InputError(f"{where}.group = {g!r} is not one of {opts}{more}")
+    elif how == "pairs":
+        arr = np.asarray(t.raw("pairs"))
+        if arr.ndim != 2 or arr.shape[1] != 2:
+            raise InputError(f"{where}.pairs must be a list of [i, j] pairs")
+        i, j = arr[:, 0], arr[:, 1]
+    elif how == "pairs_file":
+        p = root / t.string("pairs_file")
+        if not p.exists():
+            raise InputError(f"{where}.pairs_file: {p} does not exist")
+        arr = np.loadtxt(p, delimiter=",", ndmin=2, comments="#", skiprows=_has_header(p))
+        i, j = arr[:, 0].astype(np.int64), arr[:, 1].astype(np.int64)
+    else:
+        eta = t.number("eta", ..., 1.0, None)
+        try:
+            from ..bonding import bond_pairs
+        except ImportError:  # pragma: no cover
+            raise InputError(f"{where}.eta needs dem.bonding, which is not available") from None
+        i, j = _wrap(f"[{where}]", bond_pairs, sim.state.pos, sim.state.radius, eta)
+    if np.size(i) == 0:
+        raise InputError(f"[{where}] selects no bonds")
+    kw = {p: _toml_value(t.raw(p)) for p in params if t.has(p)}
+    if "seed" in params and "seed" not in kw:
+        kw["seed"] = seed + k
+    law = _wrap(f"[{where}] ({law_name})", cls, **kw)
+    _wrap(f"[{where}]", sim.add_bonds, np.asarray(i, np.int64), np.asarray(j, np.int64), law)
+    del n
+
+
+def _has_header(path: Path) -> int:
+    with open(path, encoding="utf-8") as fh:
+        first = fh.readline()
+    try:
+        [float(x) for x in first.split(",")]
+        return 0
+    except ValueError:
+        return 1
+
+
+def _toml_value(v):
+    return tuple(v) if isinstance(v, list) else v
+
+
+# --------------------------------------------------------------------------- selections
+def _select(t: _Table, nodes: dict, n: int, where: str) -> np.ndarray:
+    chosen = [s for s in _SELECT if t.has(s)]
+    if len(chosen) != 1:
+        raise InputError(f"[{where}] needs exactly one of nodes, ids or box (which "
+                         f"particles); got {chosen or 'none'}")
+    how = chosen[0]
+    if how == "nodes":
+        name = t.raw("nodes")
+        if name == "all":
+            return np.arange(n)
+        if name not in nodes:
+            opts = tuple(nodes) + ("all",)
+            hint = difflib.get_close_matches(str(name), list(opts), 1)
+            more = f"; did you mean {hint[0]!r}?" if hint else ""
+            raise InputError(f"{where}.nodes = {name!r} is not one of {opts}{more}")
+        return np.asarray(nodes[name], np.int64)
+    if how == "ids":
+        ids = np.atleast_1d(np.asarray(t.raw("ids")))
+        if ids.size == 0 or not np.issubdtype(ids.dtype, np.integer):
+            raise InputError(f"{where}.ids must be a non-empty list of particle indices")
+        bad = ids[(ids < 0) | (ids >= n)]
+        if bad.size:
+            raise InputError(f"{where}.ids = {int(bad[0])} is outside the allowed range "
+                             f"[0, {n - 1}]")
+        return ids.astype(np.int64)
+    box = np.asarray(t.raw("box"), float)
+    if box.shape != (2, 3):
+        raise InputError(f"{where}.box must be [[xmin, ymin, zmin], [xmax, ymax, zmax]]")
+    return box
+
+
+def _box_ids(sim, box: np.ndarray, where: str) -> np.ndarray:
+    pos = sim.state.pos
+    ids = np.flatnonzero(np.all((pos >= box[0]) & (pos <= box[1]), axis=1))
+    if ids.size == 0:
+        raise InputError(f"{where}.box {box.tolist()} holds no particle centre")
+    return ids
+
+
+def _ids(sim, t: _Table, nodes: dict, where: str) -> np.ndarray:
+    sel = _select(t, nodes, sim.state.n, where)
+    return _box_ids(sim, sel, where) if sel.dtype == float else sel
+
+
+def _support(sim, data, k: int, nodes: dict) -> None:
+    where = f"supports #{k + 1}"
+    t = _Table(data, where, _SELECT + ("dofs", "velocity"))
+    ids = _ids(sim, t, nodes, where)
+    dofs = t.raw("dofs", "all")
+    velocity = t.vector("velocity", 6, None)
+    _wrap(f"[{where}]", sim.fix, ids, dofs, velocity)
+
+
+def _load(sim, data, k: int, nodes: dict) -> None:
+    where = f"loads #{k + 1}"
+    t = _Table(data, where, _SELECT + ("force", "moment", "ramp_time"))
+    ids = _ids(sim, t, nodes, where)
+    if not (t.has("force") or t.has("moment")):
+        raise InputError(f"[{where}] needs force = [fx, fy, fz] (N) and/or moment (N m)")
+    _wrap(f"[{where}]", sim.add_load, ids, t.vector("force", 3, (0.0, 0.0, 0.0)),
+          t.vector("moment", 3, (0.0, 0.0, 0.0)),
+          ramp_time=t.number("ramp_time", 0.0, 0.0, None))
+
+
+def _series(sim, data, k: int, nodes: dict) -> tuple[str, Callable]:
+    where = f"series #{k + 1}"
+    t = _Table(data, where, ("name", "quantity", "component", "reduce", "scale") + _SELECT)
+    name = t.string("name")
+    if not name or any(c in name for c in ",\n/ "):
+        raise InputError(f"{where}.name = {name!r} must be a word without spaces, commas or "
+                         "slashes")
+    q = t.choice("quantity", QUANTITIES)
+    scale = t.number("scale", 1.0)
+    if q in ("kinetic_energy", "broken_bonds", "time"):
+        if any(t.has(s) for s in _SELECT + ("component", "reduce")):
+            raise InputError(f"{where}: quantity {q!r} is global; it takes no particles, "
+                             "component or reduce")
+        if q == "kinetic_energy":
+            return name, lambda s: scale * s.kinetic_energy()
+        if q == "time":
+            return name, lambda s: scale * s.time
+        return name, lambda s: scale * float(np.count_nonzero(~s.bond_intact))
+    ids = _ids(sim, t, nodes, where)
+    comp = COMPONENTS[t.choice("component", tuple(COMPONENTS), "magnitude")]
+    red = REDUCERS[t.choice("reduce", tuple(REDUCERS), "mean")]
+    getter = {"displacement": lambda s: s.state.pos[ids] - s.state.pos0[ids],
+              "position": lambda s: s.state.pos[ids],
+              "velocity": lambda s: s.state.vel[ids],
+              "rotation": lambda s: s.state.rotation[ids],
+              "force": lambda s: s.state.force[ids]}[q]
+    if comp is None:
+        return name, lambda s: scale * float(red(np.linalg.norm(getter(s), axis=1)))
+    return name, lambda s: scale * float(red(getter(s)[:, comp]))
+
+
+# --------------------------------------------------------------------------- run, recorders
+def _run(data) -> dict:
+    if data is None:
+        raise InputError("the scene has no [run] table: give steps, until (s) or static = true")
+    t = _Table(data, "run", _RUN)
+    modes = [m for m in ("steps", "until", "static") if t.has(m)]
+    if len(modes) != 1:
+        raise InputError(f"[run] needs exactly one of steps, until or static; got "
+                         f"{modes or 'none'}")
+    mode = modes[0]
+    if mode == "steps":
+        return {"steps": t.number("steps", ..., 1, None, integer=True)}
+    if mode == "until":
+        return {"until": t.number("until", ..., 0.0, None, low_inc=False)}
+    if not t.boolean("static", True):
+        raise InputError("run.static = false: give steps or until instead")
+    return {"static": True, "tol": t.number("tol", 1e-9, 0.0, None, low_inc=False),
+            "max_steps": t.number("max_steps", 10_000_000, 1, None, integer=True)}
+
+
+_REC_KEYS = {
+    "rerun": ("file", "colour_by", "colour_range", "bonds", "spawn"),
+    "csv": ("file", "standard"),
+    "vtk": ("directory", "bonds", "cracks", "compression"),
+    "checkpoint": ("directory", "keep", "format"),
+}
+_REC_DEFAULT_FILE = {"rerun": "recording.rrd", "csv": "series.csv", "vtk": "vtk",
+                     "checkpoint": "checkpoints"}
+
+
+def _recorder(data, k: int, root: Path) -> dict:
+    where = f"recorders #{k + 1}"
+    if not isinstance(data, dict):
+        raise InputError(f"[[recorders]] #{k + 1} must be a table")
+    t0 = _Table(data, where, ("type", "every", "interval", "initial") + tuple(
+        {key for keys in _REC_KEYS.values() for key in keys}))
+    kind = t0.choice("type", RECORDERS)
+    t = _Table(data, f"{where} ({kind})", ("type", "every", "interval", "initial")
+               + _REC_KEYS[kind])
+    spec: dict[str, Any] = {"type": kind}
+    if t.has("every") and t.has("interval"):
+        raise InputError(f"[{where}] give either every (steps) or interval (s), not both")
+    if t.has("every"):
+        spec["every"] = t.number("every", ..., 1, None, integer=True)
+    if t.has("interval"):
+        spec["interval"] = t.number("interval", ..., 0.0, None, low_inc=False)
+    if t.has("initial"):
+        spec["initial"] = t.boolean("initial", True)
+    if kind == "rerun":
+        spec["file"] = t.string("file", _REC_DEFAULT_FILE[kind])
+        if not spec["file"].endswith(".rrd"):
+            raise InputError(f"{where}.file = {spec['file']!r} must end in .rrd")
+        from .rerun_recorder import BOND_COLOURS, PARTICLE_COLOURS
+
+        spec["colour_by"] = t.choice("colour_by", PARTICLE_COLOURS, "displacement")
+        spec["bonds"] = t.choice("bonds", BOND_COLOURS, "utilisation")
+        if t.has("colour_range"):
+            spec["colour_range"] = tuple(t.vector("colour_range", 2))
+        spec["spawn"] = t.boolean("spawn", False)
+    elif kind == "csv":
+        spec["file"] = t.string("file", _REC_DEFAULT_FILE[kind])
+        spec["standard"] = t.boolean("standard", True)
+    elif kind == "vtk":
+        spec["directory"] = t.string("directory", _REC_DEFAULT_FILE[kind])
+        spec["bonds"] = t.boolean("bonds", True)
+        spec["cracks"] = t.boolean("cracks", True)
+        comp = t.choice("compression", ("none", "zlib"), "none")
+        spec["compression"] = None if comp == "none" else comp
+    else:
+        spec["directory"] = t.string("directory", _REC_DEFAULT_FILE[kind])
+        spec["keep"] = t.number("keep", 2, 1, None, integer=True)
+        spec["format"] = t.choice("format", ("npz", "h5"), "npz")
+    return spec
+
+
+def make_recorders(scene: Scene, out: Path) -> list:
+    """Recorder objects for the scene's ``[[recorders]]``, writing under ``out``."""
+    from .checkpoint import CheckpointRecorder
+    from .csv_recorder import CsvRecorder
+    from .rerun_recorder import RerunRecorder
+    from .vtk import VtkRecorder
+
+    made = []
+    for spec in scene.recorders:
+        sched = {k: spec[k] for k in ("every", "interval", "initial") if k in spec}
+        kind = spec["type"]
+        if kind == "rerun":
+            made.append(RerunRecorder(out / spec["file"], spawn=spec["spawn"],
+                                      colour_by=spec["colour_by"], bonds=spec["bonds"],
+                                      colour_range=spec.get("colour_range"),
+                                      series=scene.series, application_id="dem",
+                                      **sched))
+        elif kind == "csv":
+            made.append(CsvRecorder(out / spec["file"], series=scene.series,
+                                    standard=spec["standard"], **sched))
+        elif kind == "vtk":
+            made.append(VtkRecorder(out / spec["directory"], bonds=spec["bonds"],
+                                    cracks=spec["cracks"], compression=spec["compression"],
+                                    **sched))
+        else:
+            made.append(CheckpointRecorder(out / spec["directory"], keep=spec["keep"],
+                                           format=spec["format"], **sched))
+    return made

@@ -74,13 +74,14 @@ leapfrog_parallel = nb.njit(cache=True, parallel=True)(_leapfrog_impl)
 
 @nb.njit(cache=True)
 def nonfinite_particles(pos, vel, omega, force, torque):
-    """Indices of particles with a non-finite position, velocity or load."""
+    """Indices of particles with a non-finite position, velocity (or squared speed) or load."""
     n = pos.shape[0]
     out = []
     for p in range(n):
         s = 0.0
         for k in range(3):
-            s += pos[p, k] + vel[p, k] + omega[p, k] + force[p, k] + torque[p, k]
+            s += pos[p, k] + vel[p, k] * vel[p, k] + omega[p, k] * omega[p, k]
+            s += force[p, k] + torque[p, k]
         if not math.isfinite(s):
             out.append(p)
     return out

@@ -51,7 +51,7 @@ def plate(elements: int, formulation: str = "corotational", nu_bond: float = NU_
 def case_e(grids=GRIDS, dynamic_grids=(4, 8, 16), linear_check_grids=(4, 8),
            formulation: str = "corotational", nu_zero_grid: int = 64) -> list[Row]:
     """Rows: each grid's linear answer against Roark (within the grid floor, 10 %); the
-    dynamic run at load/1000 against the static solver (1e-4: the linear answer of the grid);
+    dynamic run at load/100 against the static solver (1e-4: the linear answer of the grid);
     the dynamic run at the full load against the thesis' DEM (1 percentage point of Roark:
     both follow the geometry, so both see the membrane stiffening of the clamped edges)."""
     ref = roark()
@@ -65,10 +65,11 @@ def case_e(grids=GRIDS, dynamic_grids=(4, 8, 16), linear_check_grids=(4, 8),
                         reference_kind="Roark (plate theory)", unit="m",
                         note="grid floor: twisting rigidity D/(1+nu_b) instead of D"))
         if n in linear_check_grids:
-            sim, c, _ = plate(n, formulation, load=LOAD * 1e-3)
-            settle(sim, 1e-11, max_steps=20_000_000)
-            rows.append(Row("E", f"centre deflection {n}x{n}, load/1000",
-                            f"dynamic {formulation}", static, -sim.displacements[c, 2] * 1e3,
+            # at 1/100 of the load the membrane effect, ~ (w/t)^2, is below 1e-5
+            sim, c, _ = plate(n, formulation, load=LOAD * 1e-2)
+            settle(sim, 1e-9, max_steps=5_000_000)
+            rows.append(Row("E", f"centre deflection {n}x{n}, load/100",
+                            f"dynamic {formulation}", static, -sim.displacements[c, 2] * 1e2,
                             1e-4, reference_kind="static solver, same grid", unit="m"))
         if n in dynamic_grids and n in THESIS:
             sim, c, _ = plate(n, formulation)

@@ -80,7 +80,13 @@ class BondedLaw(ABC):
         raise NotImplementedError(f"{type(self).__name__} has no linear stiffness")
 
     def critical_time_step(self, state) -> float:
-        """Largest stable step this law alone allows (s); ``inf`` if unknown."""
+        """Largest stable step this law alone allows (s); ``inf`` if unknown.
+
+        It must bound the assembled structure, not one spring: a particle with
+        several bonds vibrates faster (a Gershgorin row sum over its bonds is a
+        safe bound). Laws with :meth:`stiffness_triplets` also get the engine's
+        Gershgorin bound of the whole structure.
+        """
         return np.inf
 
     def set_from_static(self, state, u: np.ndarray) -> None:  # noqa: B027 (optional hook)

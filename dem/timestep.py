@@ -70,15 +70,20 @@ def gershgorin_time_step(sim, chunk: int = 20000) -> float:
 def estimate_time_step(sim) -> TimeStepEstimate:
     """Every limit the scene's laws know, plus the structural Gershgorin bound."""
     limits: dict[str, float] = {}
+
+    def add(kind, law):
+        # a law may name its limits (axial, rotational, Rayleigh...) or give one number
+        named = getattr(law, "critical_time_steps", None)
+        parts = named(sim.state) if named else {"": law.critical_time_step(sim.state)}
+        for what, dt in parts.items():
+            if np.isfinite(dt):
+                key = f"{kind} {what} ({law.name})" if what else f"{kind} ({law.name})"
+                limits[key] = min(limits.get(key, np.inf), float(dt))
+
     for law in sim.bond_laws:
-        dt = law.critical_time_step(sim.state)
-        if np.isfinite(dt):
-            key = f"bond ({law.name})"
-            limits[key] = min(limits.get(key, np.inf), dt)
+        add("bond", law)
     for law in sim.contact_laws:
-        dt = law.critical_time_step(sim.state)
-        if np.isfinite(dt):
-            limits[f"contact ({law.name})"] = dt
+        add("contact", law)
     g = gershgorin_time_step(sim)
     if np.isfinite(g):
         limits["structure (Gershgorin)"] = g

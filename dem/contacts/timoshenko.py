@@ -487,6 +487,19 @@ class TimoshenkoBond(BondedLaw):
         f[~self.intact] = 0.0
         self.floc[:] = f
 
+    def critical_time_steps(self, state) -> dict:
+        """The two limits of :meth:`critical_time_step` by name: ``axial`` (the largest
+        translational stiffness against the smaller mass) and ``rotational``."""
+        live = self.intact
+        if not live.any():
+            return {}
+        m = np.minimum(state.mass[self.i], state.mass[self.j])[live]
+        inertia = np.minimum(state.inertia[self.i], state.inertia[self.j])[live]
+        kt = np.maximum(self.k[:, 0], self.k[:, 2])[live]
+        kr = np.maximum(self.k[:, 1], self.k[:, 4])[live]
+        return {"axial": float(np.min(2 * np.sqrt(m / kt))),
+                "rotational": float(np.min(2 * np.sqrt(inertia / kr)))}
+
     def critical_time_step(self, state) -> float:
         """Spec section 8 per bond: ``2 sqrt(m_min / K_max)``, and the rotational analogue."""
         m = np.minimum(state.mass[self.i], state.mass[self.j])

@@ -1,0 +1,35 @@
+"""A contact law defined outside ``dem`` (examples/user_contact_law.py) plugs in and works."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+_PATH = Path(__file__).resolve().parents[1] / "examples" / "user_contact_law.py"
+
+
+@pytest.fixture(scope="module")
+def mod():
+    spec = importlib.util.spec_from_file_location("user_contact_law", _PATH)
+    m = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(m)
+    return m
+
+
+@pytest.mark.parametrize("e", [0.2, 0.9])
+def test_user_law_matches_linear_theory(mod, e):
+    eo, tc, meff = mod.head_on(e)
+    et, tt = mod.theory(e, 1e5, meff)
+    assert eo == pytest.approx(et, rel=2e-3)
+    assert tc == pytest.approx(tt, rel=5e-3)
+    # it ran compiled: numba holds a native specialisation of the user's kernel
+    assert mod.linear_spring_dashpot.signatures
+
+
+def test_user_law_is_not_part_of_dem(mod):
+    import dem
+
+    assert not hasattr(dem.contacts, "LinearSpringDashpot")
+    assert issubclass(mod.LinearSpringDashpot, dem.contacts.NonBondedLaw)

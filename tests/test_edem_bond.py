@@ -155,9 +155,22 @@ def test_time_step_limits_and_errors():
     sim, st, law, _ = _pair()
     lim = law.critical_time_steps(st)
     m, inertia = st.mass[0], st.inertia[0]
-    assert lim["axial"] == pytest.approx(2 * math.sqrt(m / (KN * A)))
+    # a free pair oscillates at omega^2 = 2 k / m: the axial bound is exact for it
+    assert lim["axial"] == pytest.approx(2 * math.sqrt(m / (2 * KN * A)))
     krot = KT * A * R**2 + KN * J / 2 + KT * J
-    assert lim["rotational"] == pytest.approx(2 * math.sqrt(inertia / krot))
+    assert lim["rotational"] == pytest.approx(2 * math.sqrt(inertia / (4 * krot)))
+    # a middle particle with two bonds halves the stiffness allowance
+    st3 = dem.ParticleState(np.array([[0.0, 0, 0], [2 * R, 0, 0], [4 * R, 0, 0]]), radius=R,
+                            density=2700.0)
+    law3 = dem.Simulation(st3, dt=DT).add_bonds([0, 1], [1, 2], EdemBond(KN, KT, radius=RB))
+    assert law3.critical_time_steps(st3)["axial"] == pytest.approx(lim["axial"] / math.sqrt(2))
+    # and the bound is safe: a chain run at 0.95 of it, kicked, stays finite and bounded
+    st3.vel[1] = (1e-3, 1e-3, 0)
+    st3.omega[0] = (0, 0, 1.0)
+    sim3 = dem.Simulation(st3, dt=0.95 * law3.critical_time_step(st3))
+    sim3.add_bonds([0, 1], [1, 2], EdemBond(KN, KT, radius=RB))
+    sim3.run(20000)
+    assert np.all(np.abs(st3.vel) < 1.0)
     with pytest.raises(dem.InputError, match="radius"):
         EdemBond(KN, KT)
     with pytest.raises(dem.InputError, match="normal_stiffness"):

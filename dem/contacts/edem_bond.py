@@ -226,11 +226,20 @@ class EdemBond(BondedLaw):
         return np.column_stack([sig, tau])
 
     def critical_time_steps(self, state) -> dict:
-        """Axial ``2 sqrt(m / (k A))`` and rotational ``2 sqrt(I / K_rot)`` limits (s)."""
+        """Axial ``2 sqrt(m / (c k A))`` and rotational ``2 sqrt(I / (c' K_rot))`` limits (s).
+
+        ``c = 2 B`` and ``c' = 4 B``, with ``B`` the most bonds either end has, bound
+        the largest eigenvalue Gershgorin-style (row sums of a particle with ``B``
+        springs; rotations also couple to translations through the lever arms).
+        For a lone free bond ``c = 2`` is exact.
+        """
         live = self.intact
         if not live.any():
             return {}
+        count = (np.bincount(self.i[live], minlength=state.n)
+                 + np.bincount(self.j[live], minlength=state.n))
         i, j = self.i[live], self.j[live]
+        nb_max = np.maximum(count[i], count[j])
         m = np.minimum(state.mass[i], state.mass[j])
         inertia = np.minimum(state.inertia[i], state.inertia[j])
         A, J = self.area[live], self.polar[live]
@@ -239,8 +248,8 @@ class EdemBond(BondedLaw):
             state.radius[i] + state.radius[j])
         krot = self.kt[live] * A * lever**2 + (self.kn[live] * J / 2 if self.apply_moment
                                                else 0.0) + self.kt[live] * J * self.apply_moment
-        return {"axial": float(np.min(2 * np.sqrt(m / kax))),
-                "rotational": float(np.min(2 * np.sqrt(inertia / krot)))}
+        return {"axial": float(np.min(2 * np.sqrt(m / (2 * nb_max * kax)))),
+                "rotational": float(np.min(2 * np.sqrt(inertia / (4 * nb_max * krot))))}
 
     def critical_time_step(self, state) -> float:
         lim = self.critical_time_steps(state)

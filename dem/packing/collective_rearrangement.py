@@ -1,0 +1,288 @@
+"""Collective rearrangement packing after Labra and Onate (2009), as the thesis used it.
+
+1. Insertion: radii are drawn from the size distribution and placed at random
+   (uniformly, overlaps allowed) in the mould until the sphere volumes add up to
+   ``1 - initial_porosity`` of the mould volume (porosity about 20 %, counted
+   with overlaps).
+2. Rearrangement, one iteration: every particle moves along the sum of its
+   overlap vectors -- for a pair overlap ``delta = r_i + r_j - |x_i - x_j|`` particle
+   ``i`` takes the share ``r_j^3 / (r_i^3 + r_j^3)`` of ``delta`` (the heavier one moves
+   less), scaled by ``relaxation`` -- and the full wall overlap away from the wall.
+3. Removal: the relative overlap of a particle is its largest pair overlap over the
+   smaller radius of the pair (or its wall overlap over its radius). When the
+   iterations of a stage can no longer bring every particle under the current
+   ``limit`` (the largest overlap stays above it, or stops falling), the particles
+   above it that are the most crowded among their overlapping neighbours are
+   removed. Crowding is the sum of ``delta / (r_i + r_j)`` over a particle's
+   overlaps: the same term for both partners of a pair, so the choice is not
+   biased by size and the final size distribution stays the imposed one.
+4. Once every overlap is under the limit, the limit is lowered by
+   ``limit_factor``, step by step, to ``target_overlap`` (2 % of the radius in the
+   thesis). The result has no pair overlap above ``target_overlap`` times the
+   smaller radius and no wall overlap above it times the particle's radius.
+
+Each iteration is two numba kernels over a CSR Verlet list (cell list, rebuilt when
+a particle has moved half the skin) and one vectorised wall query: no Python loop
+over particles. The per-particle kernel runs in parallel, race-free (each particle
+sums its own row), and the result depends only on the seed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from ..errors import InputError
+from ..validation import check_range
+from .base import Packer
+from .distributions import SizeDistribution, Uniform, describe, fill_volume
+from .moulds import MeshMould, Mould
+from .neighbours import _bin, neighbour_list
+
+
+@nb.njit(cache=True, parallel=True)
+def _relax(pos, radius, ptr, nbr, relaxation, disp, rel_over, crowd):
+    """Overlap-driven displacement of every particle (m) and its overlap measures."""
+    n = pos.shape[0]
+    for i in nb.prange(n):
+        dx = 0.0
+        dy = 0.0
+        dz = 0.0
+        worst = 0.0
+        sum_rel = 0.0
+        ri = radius[i]
+        vi = ri * ri * ri
+        for k in range(ptr[i], ptr[i + 1]):
+            j = nbr[k]
+            ex = pos[i, 0] - pos[j, 0]
+            ey = pos[i, 1] - pos[j, 1]
+            ez = pos[i, 2] - pos[j, 2]
+            rj = radius[j]
+            d2 = ex * ex + ey * ey + ez * ez
+            cut = ri + rj
+            if d2 >= cut * cut:
+                continue
+            d = math.sqrt(d2)
+            delta = cut - d
+            if d < 1e-12 * cut:  # coincident centres: split along a fixed, index-based axis
+                ex = 1.0 if i < j else -1.0
+                ey = 0.0
+                ez = 0.0
+                d = 1.0
+            vj = rj * rj * rj
+            share = relaxation * delta * vj / (vi + vj) / d
+            dx += share * ex
+            dy += share * ey
+            dz += share * ez
+            rel = delta / min(ri, rj)
+            if rel > worst:
+                worst = rel
+            sum_rel += delta / cut
+        disp[i, 0] = dx
+        disp[i, 1] = dy
+        disp[i, 2] = dz
+        rel_over[i] = worst
+        crowd[i] = sum_rel
+
+
+@nb.njit(cache=True)
+def _move(pos, disp, radius, moved, max_step):
+    """Apply the displacements, each capped at ``max_step`` radii; return the largest
+    accumulated move since the last list build (m)."""
+    n = pos.shape[0]
+    worst_moved = 0.0
+    for i in range(n):
+        s = math.sqrt(disp[i, 0] ** 2 + disp[i, 1] ** 2 + disp[i, 2] ** 2)
+        cap = max_step * radius[i]
+        f = 1.0 if s <= cap else cap / s
+        for k in range(3):
+            pos[i, k] += f * disp[i, k]
+        moved[i] += f * s
+        if moved[i] > worst_moved:
+            worst_moved = moved[i]
+    return worst_moved
+
+
+@nb.njit(cache=True, parallel=True)
+def _removal(pos, radius, ptr, nbr, rel_over, crowd, limit):
+    """Particles to remove: above ``limit`` and the most crowded among their overlapping
+    neighbours that are above it too (ties to the larger index), so no two partners of
+    one overlap go in the same round."""
+    n = pos.shape[0]
+    out = np.zeros(n, np.bool_)
+    for i in nb.prange(n):
+        if rel_over[i] <= limit:
+            continue
+        best = True
+        for k in range(ptr[i], ptr[i + 1]):
+            j = nbr[k]
+            if rel_over[j] <= limit:
+                continue
+            ex = pos[i, 0] - pos[j, 0]
+            ey = pos[i, 1] - pos[j, 1]
+            ez = pos[i, 2] - pos[j, 2]
+            cut = radius[i] + radius[j]
+            if ex * ex + ey * ey + ez * ez >= cut * cut:
+                continue
+            if crowd[j] > crowd[i] or (crowd[j] == crowd[i] and j > i):
+                best = False
+                break
+        out[i] = best
+    return out
+
+
+class CollectiveRearrangement(Packer):
+    """Dense random packing by collective rearrangement (Labra and Onate, 2009).
+
+    Parameters (lengths in m):
+
+    r_min, r_max
+        Bounds of the default uniform size distribution (thesis: 1.28e-3, 3.02e-3).
+    distribution
+        Any callable ``(rng, n) -> radii``, instead of ``r_min``/``r_max``.
+    initial_porosity
+        Porosity at insertion, counted with overlaps (0.2 in the thesis), in (0, 1).
+    target_overlap
+        Final largest overlap as a fraction of the (smaller) radius, in (0, 0.5]; 0.02.
+    initial_limit
+        First overlap limit of the removal schedule, >= target_overlap.
+    limit_factor
+        Factor by which the limit is lowered each stage, in (0, 1).
+    relaxation
+        Fraction of its overlap share a particle moves per iteration, in (0, 1].
+    stall_window, stall_tolerance
+        A stage gives up relaxing (and removes) when the summed squared overlap fell by
+        less than ``stall_tolerance`` (relative) over ``stall_window`` iterations.
+    max_iterations
+        Hard cap on iterations, after which the particles still above the target go.
+    """
+
+    name = "collective_rearrangement"
+
+    def __init__(self, r_min: float | None = None, r_max: float | None = None, *,
+                 distribution: SizeDistribution | None = None, initial_porosity: float = 0.2,
+                 target_overlap: float = 0.02, initial_limit: float = 0.3,
+                 limit_factor: float = 0.7, relaxation: float = 0.8, stall_window: int = 50,
+                 stall_tolerance: float = 0.005, max_iterations: int = 50_000):
+        if distribution is None:
+            if r_min is None or r_max is None:
+                raise InputError("give r_min and r_max (m), or a size distribution")
+            distribution = Uniform(r_min, r_max)
+        elif not callable(distribution):
+            raise InputError("distribution must be a callable (rng, n) -> radii")
+        self.distribution = distribution
+        self.initial_porosity = float(check_range("initial_porosity", initial_porosity, 0.0, 1.0,
+                                                  low_inclusive=False, high_inclusive=False))
+        self.target_overlap = float(check_range("target_overlap", target_overlap, 0.0, 0.5,
+                                                low_inclusive=False))
+        self.initial_limit = float(check_range("initial_limit", initial_limit,
+                                               self.target_overlap, 2.0))
+        self.limit_factor = float(check_range("limit_factor", limit_factor, 0.0, 1.0,
+                                              low_inclusive=False, high_inclusive=False))
+        self.relaxation = float(check_range("relaxation", relaxation, 0.0, 1.0,
+                                            low_inclusive=False))
+        self.stall_window = int(check_range("stall_window", stall_window, 2, None))
+        self.stall_tolerance = float(check_range("stall_tolerance", stall_tolerance, 0.0, 1.0))
+        self.max_iterations = int(check_range("max_iterations", max_iterations, 1, None))
+
+    def parameters(self) -> dict:
+        return {"distribution": describe(self.distribution),
+                "initial_porosity": self.initial_porosity,
+                "target_overlap": self.target_overlap, "initial_limit": self.initial_limit,
+                "limit_factor": self.limit_factor, "relaxation": self.relaxation,
+                "stall_window": self.stall_window, "stall_tolerance": self.stall_tolerance,
+                "max_iterations": self.max_iterations}
+
+    # ------------------------------------------------------------------ algorithm
+    @staticmethod
+    def _lists(mould: Mould, pos, radius, skin):
+        """Verlet list and the particles that may touch the wall before the next rebuild."""
+        ptr, nbr = neighbour_list(pos, radius, skin)
+        dw, _ = mould.wall_distance(pos)
+        near = np.flatnonzero(dw < radius + skin)
+        return ptr, nbr, near
+
+    def _pack(self, mould: Mould, rng: np.random.Generator):
+        radius = fill_volume(self.distribution, rng, (1.0 - self.initial_porosity) * mould.volume)
+        pos = np.ascontiguousarray(mould.sample(radius.size, rng))
+        n_inserted = radius.size
+        if isinstance(mould, MeshMould):
+            mould.set_band(2.0 * float(radius.max()))
+        skin = 0.5 * float(radius.min())
+        disp = np.empty_like(pos)
+        rel = np.empty(radius.size)
+        crowd = np.empty(radius.size)
+        ptr, nbr, near = self._lists(mould, pos, radius, skin)
+        moved = np.zeros(radius.size)
+        limit = self.initial_limit
+        it = 0
+        stages = 0
+        removal_rounds = 0
+        history: list[float] = []
+        while True:
+            # ---- relax until every overlap is under the limit, or the relaxation stalls
+            energy: list[float] = []
+            while True:
+                _relax(pos, radius, ptr, nbr, self.relaxation, disp, rel, crowd)
+                if near.size:
+                    dw, normal = mould.wall_distance(pos[near])
+                    wall = radius[near] - dw
+                    hit = wall > 0.0
+                    if hit.any():
+                        ids = near[hit]
+                        disp[ids] += wall[hit, None] * normal[hit]
+                        wrel = wall[hit] / radius[ids]
+                        rel[ids] = np.maximum(rel[ids], wrel)
+                        crowd[ids] += 0.5 * wrel
+                worst = float(rel.max())
+                if worst <= limit or it >= self.max_iterations:
+                    break
+                e = float(rel @ rel)
+                if _move(pos, disp, radius, moved, 0.5) > 0.5 * skin:
+                    ptr, nbr, near = self._lists(mould, pos, radius, skin)
+                    moved[:] = 0.0
+                it += 1
+                energy.append(e)
+                w = self.stall_window
+                if len(energy) > w and energy[-1] > (1.0 - self.stall_tolerance) * energy[-1 - w]:
+                    break
+            if worst > limit:
+                # ---- remove the most crowded particles that stay above the limit
+                cut = limit if it < self.max_iterations else self.target_overlap
+                gone = _removal(pos, radius, ptr, nbr, rel, crowd, cut)
+                if not gone.any():  # cannot happen with rel > cut; guard all the same
+                    gone = rel > cut
+                keep = ~gone
+                pos = np.ascontiguousarray(pos[keep])
+                radius = np.ascontiguousarray(radius[keep])
+                disp = np.empty_like(pos)
+                rel = np.empty(radius.size)
+                crowd = np.empty(radius.size)
+                moved = np.zeros(radius.size)
+                if radius.size == 0:
+                    break
+                ptr, nbr, near = self._lists(mould, pos, radius, skin)
+                removal_rounds += 1
+                continue
+            history.append(limit)
+            stages += 1
+            if limit <= self.target_overlap:
+                break
+            limit = max(self.target_overlap, limit * self.limit_factor)
+        if radius.size:
+            pos, radius = _spatial_order(pos, radius)
+        info = {"iterations": it, "inserted": int(n_inserted),
+                "removed": int(n_inserted - radius.size), "stages": stages,
+                "removal_rounds": removal_rounds, "limits": history}
+        return pos, radius, info
+
+
+def _spatial_order(pos: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Reorder particles cell by cell (memory locality for the later DEM run)."""
+    h = 2.0 * float(radius.max())
+    lo = pos.min(axis=0) - 1e-12
+    dims = np.maximum(np.ceil((pos.max(axis=0) - lo) / h).astype(np.int64), 1)
+    _, order, _ = _bin(pos, lo, h, dims)
+    return np.ascontiguousarray(pos[order]), np.ascontiguousarray(radius[order])

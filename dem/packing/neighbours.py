@@ -1,0 +1,142 @@
+"""Neighbour search for packers: a cell list and a CSR Verlet list, as numba kernels.
+
+``neighbour_list(pos, radius, skin)`` returns, for every particle ``i``, the
+particles ``j != i`` with ``|x_i - x_j| < r_i + r_j + skin`` as a CSR pair
+``(ptr, nbr)``: both directions are stored, so a per-particle loop over
+``nbr[ptr[i]:ptr[i + 1]]`` needs no atomics and runs in parallel race-free.
+Cost O(n): particles are binned into cubic cells of edge ``2 r_max + skin`` and
+each pair is tested once (half stencil) on cell-sorted copies of the arrays.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+
+@nb.njit(cache=True)
+def _bin(pos, lo, h, dims):
+    n = pos.shape[0]
+    cell = np.empty(n, np.int64)
+    for i in range(n):
+        c = np.empty(3, np.int64)
+        for k in range(3):
+            v = int(math.floor((pos[i, k] - lo[k]) / h))
+            c[k] = min(max(v, 0), dims[k] - 1)
+        cell[i] = (c[0] * dims[1] + c[1]) * dims[2] + c[2]
+    order = np.argsort(cell, kind="mergesort")
+    ncell = dims[0] * dims[1] * dims[2]
+    start = np.zeros(ncell + 1, np.int64)
+    for i in range(n):
+        start[cell[i] + 1] += 1
+    for c in range(ncell):
+        start[c + 1] += start[c]
+    return cell, order, start
+
+
+@nb.njit(cache=True)
+def _pairs(pos, radius, skin, order, start, dims, pa, pb):
+    """Pairs closer than ``r_a + r_b + skin``, each tested once (half stencil over the
+    cells, on cell-sorted copies). Writes up to ``pa.size`` of them into ``pa``/``pb``
+    (original indices) and returns how many there are in all."""
+    n = pos.shape[0]
+    sp = np.empty((n, 3))
+    sr = np.empty(n)
+    for s in range(n):
+        sp[s] = pos[order[s]]
+        sr[s] = radius[order[s]]
+    cap = pa.size
+    m = 0
+    nx, ny, nz = dims[0], dims[1], dims[2]
+    for cx in range(nx):
+        for cy in range(ny):
+            for cz in range(nz):
+                c = (cx * ny + cy) * nz + cz
+                if start[c] == start[c + 1]:
+                    continue
+                for ox in range(-1, 2):
+                    for oy in range(-1, 2):
+                        for oz in range(-1, 2):
+                            # the cell itself and 13 of its 26 neighbours
+                            code = (ox * 3 + oy) * 3 + oz
+                            if code < 0:
+                                continue
+                            ax, ay, az = cx + ox, cy + oy, cz + oz
+                            if ax < 0 or ay < 0 or az < 0 or ax >= nx or ay >= ny or az >= nz:
+                                continue
+                            c2 = (ax * ny + ay) * nz + az
+                            for s in range(start[c], start[c + 1]):
+                                b0 = s + 1 if code == 0 else start[c2]
+                                x0 = sp[s, 0]
+                                y0 = sp[s, 1]
+                                z0 = sp[s, 2]
+                                r0 = sr[s] + skin
+                                for t in range(b0, start[c2 + 1]):
+                                    dx = x0 - sp[t, 0]
+                                    dy = y0 - sp[t, 1]
+                                    dz = z0 - sp[t, 2]
+                                    cut = r0 + sr[t]
+                                    if dx * dx + dy * dy + dz * dz < cut * cut:
+                                        if m < cap:
+                                            pa[m] = order[s]
+                                            pb[m] = order[t]
+                                        m += 1
+    return m
+
+
+@nb.njit(cache=True)
+def _to_csr(pa, pb, n):
+    """Symmetric CSR from unordered pairs; each row sorted by the scan order."""
+    counts = np.zeros(n + 1, np.int64)
+    for k in range(pa.size):
+        counts[pa[k] + 1] += 1
+        counts[pb[k] + 1] += 1
+    for i in range(n):
+        counts[i + 1] += counts[i]
+    ptr = counts.copy()
+    fill = counts[:n].copy()
+    nbr = np.empty(2 * pa.size, np.int64)
+    for k in range(pa.size):
+        a, b = pa[k], pb[k]
+        nbr[fill[a]] = b
+        fill[a] += 1
+        nbr[fill[b]] = a
+        fill[b] += 1
+    return ptr, nbr
+
+
+def neighbour_list(pos: np.ndarray, radius: np.ndarray, skin: float = 0.0
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """CSR neighbour list ``(ptr, nbr)``: pairs closer than ``r_i + r_j + skin`` (m)."""
+    pos = np.ascontiguousarray(pos, dtype=float)
+    radius = np.ascontiguousarray(radius, dtype=float)
+    if pos.shape[0] == 0:
+        return np.zeros(1, np.int64), np.zeros(0, np.int64)
+    h = 2.0 * float(radius.max()) + float(skin)
+    lo = pos.min(axis=0) - 1e-12
+    span = pos.max(axis=0) - lo
+    dims = np.maximum(np.ceil(span / h).astype(np.int64), 1)
+    # keep the grid modest for very sparse sets: the cost is O(cells) as well
+    while int(np.prod(dims)) > 8 * pos.shape[0] + 64:
+        h *= 1.5
+        dims = np.maximum(np.ceil(span / h).astype(np.int64), 1)
+    _, order, start = _bin(pos, lo, h, dims)
+    cap = 8 * pos.shape[0] + 16
+    while True:
+        pa = np.empty(cap, np.int64)
+        pb = np.empty(cap, np.int64)
+        m = _pairs(pos, radius, float(skin), order, start, dims, pa, pb)
+        if m <= cap:
+            return _to_csr(pa[:m], pb[:m], pos.shape[0])
+        cap = m
+
+
+def pairs_from_csr(ptr: np.ndarray, nbr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unique pairs ``i < j`` of a symmetric CSR list, sorted by ``(i, j)``."""
+    i = np.repeat(np.arange(ptr.size - 1, dtype=np.int64), np.diff(ptr))
+    keep = i < nbr
+    i, j = i[keep], nbr[keep]
+    order = np.lexsort((j, i))
+    return i[order], j[order]

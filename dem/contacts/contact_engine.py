@@ -392,7 +392,9 @@ class ContactEngine:
         pp(self.ci, self.cj, self.excluded, st.pos, st.vel, st.omega, st.radius, st.mass,
            st.material, self.nmat, self.params, self.hist, dt, self.out, self.overlap)
         if self.wp.size:
-            pw = self.loops["pw"][1 if par else 0]
+            # serial: numba 0.68 fails to compile the parallel wall loop (parfor array
+            # analysis on closest_on_tri's tuples); wall contacts are few anyway
+            pw = self.loops["pw"][0]
             pw(self.wp, self.wk, self.npl, self.plane_pt, self.plane_n, self.verts, self.faces,
                self.face_edges, self.edge_ptr, self.edge_tris, self.vert_ptr, self.vert_tris,
                self.prim_vel, self.prim_mat, st.pos, st.vel, st.omega, st.radius, st.mass,

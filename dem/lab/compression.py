@@ -1,0 +1,221 @@
+"""The uniaxial compression scene (thesis Chapter 4): a bonded specimen between two plates.
+
+The specimen (a :class:`~dem.packing.Packing`, or a saved specimen file) is bonded
+by ``eta``/``lam`` with TBBM bonds; two rigid plates (trimesh boxes, steel) touch
+its top and bottom and move towards each other, each at ``strain_rate h0 / 2``;
+particles touch each other and the plates through Hertz-Mindlin. No gravity, no
+damping unless asked. A :class:`~dem.lab.monitor.CompressionMonitor` samples the
+test every ``sample_every`` steps; :meth:`CompressionTest.run` steps until a
+:class:`~dem.lab.stopping.StopCriteria` fires and returns a
+:class:`~dem.lab.result.CompressionResult`.
+
+>>> from dem.lab import BondedMaterial, CompressionTest, StopCriteria, small_cylinder
+>>> test = CompressionTest(small_cylinder(cache="specimens"), BondedMaterial.reference())
+>>> result = test.run(StopCriteria(post_peak=0.6, max_strain=0.004))
+>>> print(result.bulk.table_row())
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from ..bonding import create_bonds
+from ..contacts.hertz_mindlin import HertzMindlin
+from ..contacts.timoshenko import TimoshenkoBond
+from ..errors import InputError
+from ..materials import Interaction, Material, MaterialTable
+from ..packing import BoxMould, CylinderMould, Packing, load
+from ..simulation import Simulation
+from ..state import ParticleState
+from ..validation import check_range
+from ..walls import MeshWall
+from .monitor import CompressionMonitor, radial_pairs
+from .parameters import BondedMaterial
+from .result import CompressionResult
+from .stopping import StopCriteria
+from .strengths import assign_strengths
+
+PARTICLE, PLATE = 0, 1  # material indices
+
+
+def specimen_area(packing: Packing, area: float | None = None) -> float:
+    """Loaded cross-section (m^2): ``pi D^2 / 4`` of a cylinder mould, ``l_x l_y`` of a box."""
+    if area is not None:
+        return float(check_range("area", area, 0.0, None, low_inclusive=False))
+    m = packing.mould
+    if isinstance(m, CylinderMould):
+        return math.pi * m.diameter**2 / 4.0
+    if isinstance(m, BoxMould):
+        ext = m.hi - m.lo
+        return float(ext[0] * ext[1])
+    raise InputError(f"cannot infer the loaded area of a {type(m).__name__}: pass area (m^2)")
+
+
+def material_table(mat: BondedMaterial) -> MaterialTable:
+    """Particles (index 0) and plates (index 1) with their pair coefficients."""
+    tab = MaterialTable([Material("particle", mat.E_p, mat.nu_p, mat.density),
+                         Material("plate", mat.E_g, mat.nu_g)],
+                        default=Interaction(mat.e_pp, mat.mu_pp, mat.mur_pp))
+    tab.set_interaction(PARTICLE, PLATE, restitution=mat.e_pg, friction=mat.mu_pg,
+                        rolling_friction=0.0)
+    return tab
+
+
+def bond_law(mat: BondedMaterial) -> TimoshenkoBond:
+    """The TBBM law of ``mat`` (strengths and CoVs, seeded)."""
+    return TimoshenkoBond(mat.E_b, mat.nu_b, radius_multiplier=mat.lam,
+                          strength=(mat.S_C, mat.S_T, mat.S_S),
+                          cov=(mat.cov_C, mat.cov_T, mat.cov_S), seed=int(mat.seed),
+                          formulation=mat.formulation)
+
+
+def floor_strengths(law: TimoshenkoBond, floor: float = 1e-3) -> int:
+    """Raise drawn strengths of exactly 0 Pa (the cap of spec section 4 at high CoV) to
+    ``floor`` Pa. Such a bond still breaks at its first load, as it should, but the
+    failure test divides stress by strength, which a zero would abort. Returns how many."""
+    s = law.strength
+    low = s < floor
+    s[low] = floor
+    return int(np.count_nonzero(low.any(axis=1)))
+
+
+class CompressionTest:
+    """A specimen crushed between two plates along z.
+
+    Parameters
+    ----------
+    specimen
+        A :class:`~dem.packing.Packing` or the path of a saved specimen (``.npz``).
+    material
+        :class:`~dem.lab.BondedMaterial` (model parameters, ``dt``, strain rate, seed).
+    area
+        Loaded area (m^2); inferred from a cylinder or box mould when omitted.
+    sample_every
+        Steps between samples of the curve (>= 1).
+    plate_margin
+        How far the plates reach beyond the specimen, as a fraction of its width.
+    n_pairs
+        Pairs of opposite surface particles for the radial strain (thesis: 4).
+    record
+        Path of a rerun recording (``.rrd``) or None; ``record_every`` steps apart.
+    """
+
+    def __init__(self, specimen: Packing | str | Path, material: BondedMaterial | None = None,
+                 *, area: float | None = None, sample_every: int = 100,
+                 plate_margin: float = 0.25, n_pairs: int = 4, record: str | Path | None = None,
+                 record_every: int | None = None):
+        self.packing = load(specimen) if isinstance(specimen, str | Path) else specimen
+        if not isinstance(self.packing, Packing):
+            raise InputError(f"specimen must be a Packing or a specimen file; got {specimen!r}")
+        self.material = material or BondedMaterial.reference()
+        if not isinstance(self.material, BondedMaterial):
+            raise InputError("material must be a dem.lab.BondedMaterial")
+        self.area = specimen_area(self.packing, area)
+        self.sample_every = int(check_range("sample_every", sample_every, 1, None))
+        self.plate_margin = float(check_range("plate_margin", plate_margin, 0.0, 10.0))
+        self.n_pairs = int(check_range("n_pairs", n_pairs, 1, 64))
+        self.record = None if record is None else Path(record)
+        self.record_every = record_every
+        self._build()
+
+    # ------------------------------------------------------------------ building
+    def _build(self) -> None:
+        mat = self.material
+        pk = self.packing
+        state = ParticleState(pk.positions.copy(), pk.radii.copy(), mat.density,
+                              material=PARTICLE)
+        sim = Simulation(state, dt=mat.dt, damping=mat.damping)
+        pos, r = state.pos, state.radius
+        z_top = float(np.max(pos[:, 2] + r))
+        z_bot = float(np.min(pos[:, 2] - r))
+        self.h0 = z_top - z_bot
+        lo = np.min(pos[:, :2] - r[:, None], axis=0)
+        hi = np.max(pos[:, :2] + r[:, None], axis=0)
+        centre = 0.5 * (lo + hi)
+        width = (hi - lo) * (1.0 + 2.0 * self.plate_margin)
+        thick = 0.1 * float(np.max(hi - lo))
+        v = mat.strain_rate * self.h0 / 2.0  # each plate (m/s)
+        self.plate_speed = v
+        self.bottom = MeshWall.box((width[0], width[1], thick),
+                                   center=(centre[0], centre[1], z_bot - thick / 2),
+                                   velocity=(0.0, 0.0, v), material=PLATE, name="bottom plate")
+        self.top = MeshWall.box((width[0], width[1], thick),
+                                center=(centre[0], centre[1], z_top + thick / 2),
+                                velocity=(0.0, 0.0, -v), material=PLATE, name="top plate")
+        self.contacts = HertzMindlin(material_table(mat), walls=[self.bottom, self.top])
+        sim.add_contact_law(self.contacts)
+        self.bonds = create_bonds(sim, bond_law(mat), mat.eta)
+        assign_strengths(self.bonds, (mat.S_C, mat.S_T, mat.S_S),
+                         (mat.cov_C, mat.cov_T, mat.cov_S), int(mat.seed), mat.strengths)
+        floor_strengths(self.bonds)
+        self.pairs = radial_pairs(pos, r, self.n_pairs)
+        self.monitor = CompressionMonitor(self.top, self.bottom, z_top, z_bot, self.area,
+                                          self.pairs, sim.bond_laws)
+        sim.add_operation(self.monitor, self.sample_every)
+        self.sim = sim
+        self.n_bonds0 = int(self.bonds.n_bonds)
+        self.recorder = None
+        if self.record is not None:
+            from ..io import RerunRecorder
+
+            every = self.record_every or 20 * self.sample_every
+            self.recorder = sim.add_recorder(RerunRecorder(
+                self.record, every=every, colour_by="damage", bonds="utilisation",
+                series={"stress_MPa": lambda s: self.monitor.last["stress"] / 1e6,
+                        "strain": lambda s: self.monitor.last["strain"]}))
+
+    def describe(self) -> list[str]:
+        """One line per fact of the scene (particles, bonds, plates, dt, speeds)."""
+        st = self.sim.state
+        est = self.sim.time_step_estimate()
+        return [f"specimen: {st.n} particles, {self.n_bonds0} bonds "
+                f"({2 * self.n_bonds0 / st.n:.2f} per particle at eta = {self.material.eta:g}),"
+                f" height {1e3 * self.h0:.1f} mm, area {1e6 * self.area:.0f} mm^2",
+                f"plates: {self.plate_speed * 1e3:.1f} mm/s each (strain rate "
+                f"{self.material.strain_rate:g} /s)",
+                f"dt = {self.sim.dt:.2e} s; {est}",
+                "pipeline: " + " -> ".join(self.sim.describe())]
+
+    # ------------------------------------------------------------------ running
+    def run(self, stop: StopCriteria | None = None, *, chunk: int | None = None,
+            progress: Callable[[str], None] | None = None,
+            progress_every: float = 10.0) -> CompressionResult:
+        """Step until ``stop`` fires; return the :class:`CompressionResult`.
+
+        ``progress`` (e.g. ``print``) gets a status line at most every
+        ``progress_every`` seconds of wall-clock time.
+        """
+        stop = stop or StopCriteria()
+        sim = self.sim
+        if not self.monitor.rows:
+            self.monitor(sim)  # the unloaded sample at step 0
+        chunk = chunk or 10 * self.sample_every
+        t0 = time.perf_counter()
+        last = t0
+        start_steps = sim.step_count
+        reason = None
+        while reason is None:
+            sim.run(chunk)
+            data = self.monitor.arrays()
+            wall = time.perf_counter() - t0
+            reason = stop.reason(data["strain"], data["stress"], sim.step_count - start_steps,
+                                 wall)
+            if progress is not None and (time.perf_counter() - last >= progress_every
+                                         or reason is not None):
+                last = time.perf_counter()
+                row = self.monitor.last
+                broken = self.n_bonds0 - int(row["bonds_intact"])
+                progress(f"  step {sim.step_count:8d}  strain {1e3 * row['strain']:6.3f} e-3  "
+                         f"stress {row['stress'] / 1e6:7.2f} MPa  broken "
+                         f"{100 * broken / self.n_bonds0:5.2f} %  "
+                         f"({(sim.step_count - start_steps) / wall:,.0f} steps/s)")
+        wall = time.perf_counter() - t0
+        if self.recorder is not None:
+            self.recorder.record(sim)
+            self.recorder.close()
+        return CompressionResult.from_test(self, reason, wall, sim.step_count - start_steps)

@@ -1,0 +1,109 @@
+"""The compression monitor: an operation run every N steps that samples the test.
+
+Each sample is a handful of vectorised numpy reads (plate forces and overlaps,
+eight particle positions, a ``bincount`` of bond modes), so sampling every 100
+steps costs nothing next to the step itself. The spec section 9 measures:
+
+- ``sigma = (F_top + F_bottom) / (2 A)`` from the plate reactions (compression +);
+- ``h = Z_top - Z_bottom + max overlap(top) + max overlap(bottom)``, ``eps = (h0 - h)/h0``;
+- radial strain ``(D - D0)/D0``, ``D`` the mean horizontal distance of the pairs
+  of opposite surface particles at mid-height chosen by :func:`radial_pairs`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..contacts.base import BOND_MODES
+
+#: columns of a sample, in order
+COLUMNS = ("step", "time", "z_top", "z_bottom", "force_top", "force_bottom", "overlap_top",
+           "overlap_bottom", "height", "strain", "stress", "stress_top", "stress_bottom",
+           "diameter", "radial_strain", "broken_compression", "broken_tension",
+           "broken_shear", "broken_other", "bonds_intact", "plate_contacts")
+
+
+def radial_pairs(pos: np.ndarray, radius: np.ndarray, n_pairs: int = 4, *, axis: int = 2,
+                 band: float | None = None) -> np.ndarray:
+    """Pairs of opposite surface particles at mid-height, (n_pairs, 2) ids.
+
+    For directions ``theta_k = k pi / n_pairs`` in the plane normal to ``axis``, the
+    pair is the particle furthest along ``+u_k`` and the one furthest along ``-u_k``
+    among those within ``band`` (default the largest radius) of mid-height. As in
+    the thesis, the line of a pair need not pass exactly through the centre.
+    """
+    z = pos[:, axis]
+    mid = 0.5 * (float(z.min()) + float(z.max()))
+    half = float(radius.max()) if band is None else float(band)
+    cand = np.flatnonzero(np.abs(z - mid) <= half)
+    u, v = [k for k in range(3) if k != axis]
+    c = pos[:, [u, v]].mean(axis=0)
+    xy = pos[cand][:, [u, v]] - c
+    out = np.empty((n_pairs, 2), np.int64)
+    for k in range(n_pairs):
+        th = np.pi * k / n_pairs
+        proj = xy @ np.array([np.cos(th), np.sin(th)])
+        out[k] = cand[int(np.argmax(proj))], cand[int(np.argmin(proj))]
+    return out
+
+
+class CompressionMonitor:
+    """Samples a two-plate test; call it as a simulation operation (``func(sim)``).
+
+    ``top`` and ``bottom`` are the plate walls; ``z_top0``/``z_bottom0`` the heights
+    (m) of their loading faces at the start, ``area`` the loaded area (m^2),
+    ``pairs`` the radial-strain pairs, ``laws`` the bond laws counted.
+    """
+
+    def __init__(self, top, bottom, z_top0: float, z_bottom0: float, area: float,
+                 pairs: np.ndarray, laws, axis: int = 2):
+        self.top, self.bottom = top, bottom
+        self.z_top0, self.z_bottom0 = float(z_top0), float(z_bottom0)
+        self.area = float(area)
+        self.pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
+        self.laws = list(laws)
+        self.axis = int(axis)
+        self.h0 = self.z_top0 - self.z_bottom0
+        self.d0: float | None = None
+        self.n_bonds0 = sum(int(b.n_bonds) for b in self.laws)
+        self.rows: list[np.ndarray] = []
+
+    def diameter(self, pos: np.ndarray) -> float:
+        """Mean distance (m) between the pairs, in the plane normal to the load axis."""
+        if self.pairs.size == 0:
+            return float("nan")
+        d = pos[self.pairs[:, 0]] - pos[self.pairs[:, 1]]
+        d[:, self.axis] = 0.0
+        return float(np.mean(np.sqrt(np.einsum("ij,ij->i", d, d))))
+
+    def __call__(self, sim) -> None:
+        a = self.axis
+        dt = sim.dt if sim.step_count > 0 else 0.0
+        # the contact stage saw the plates before this step moved them
+        zt = self.z_top0 + self.top.offset[a] - self.top.velocity_at(sim.time)[a] * dt
+        zb = self.z_bottom0 + self.bottom.offset[a] - self.bottom.velocity_at(sim.time)[a] * dt
+        ft = float(self.top.force[a])
+        fb = float(-self.bottom.force[a])
+        ot, ob = float(self.top.max_overlap), float(self.bottom.max_overlap)
+        h = zt - zb + ot + ob
+        dia = self.diameter(sim.state.pos)
+        if self.d0 is None:
+            self.d0 = dia
+        counts = np.zeros(len(BOND_MODES), np.int64)
+        for law in self.laws:
+            counts += np.bincount(law.mode, minlength=len(BOND_MODES))[:len(BOND_MODES)]
+        row = np.array([sim.step_count, sim.time, zt, zb, ft, fb, ot, ob, h,
+                        (self.h0 - h) / self.h0, (ft + fb) / (2 * self.area), ft / self.area,
+                        fb / self.area, dia, (dia - self.d0) / self.d0, counts[1], counts[2],
+                        counts[3], counts[4], counts[0],
+                        self.top.n_contacts + self.bottom.n_contacts], float)
+        self.rows.append(row)
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The samples as named columns."""
+        data = np.array(self.rows, float).reshape(-1, len(COLUMNS))
+        return {c: data[:, k] for k, c in enumerate(COLUMNS)}
+
+    @property
+    def last(self) -> dict[str, float]:
+        return dict(zip(COLUMNS, self.rows[-1].tolist()))

@@ -1,0 +1,142 @@
+"""What a compression test leaves: the sampled curve, the bulk properties, the
+broken-bond log and the damage per particle, written as CSV, JSON and PNGs."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..io.plots import plot_broken_bonds, plot_damage_slice, plot_stress_strain
+from .measures import BulkProperties, bulk_properties
+from .monitor import COLUMNS
+
+_MODES = ("compression", "tension", "shear", "other")
+
+
+@dataclass
+class CompressionResult:
+    """Outcome of a :class:`~dem.lab.CompressionTest`.
+
+    ``series``: the monitor columns (:data:`dem.lab.monitor.COLUMNS`), SI units.
+    ``bulk``: :class:`~dem.lab.measures.BulkProperties`. ``positions``/``radii``
+    (m) and ``damage`` (``1 - B/B0``) at the end; ``breaks``: the broken-bond log
+    (``step, mode, location``...); ``info``: counts, timing and parameters.
+    """
+
+    series: dict[str, np.ndarray]
+    bulk: BulkProperties
+    positions: np.ndarray
+    radii: np.ndarray
+    damage: np.ndarray
+    breaks: dict[str, np.ndarray]
+    info: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_test(cls, test, reason: str, wall: float, steps: int) -> CompressionResult:
+        s = test.monitor.arrays()
+        broken = s["broken_compression"] + s["broken_tension"] + s["broken_shear"] + \
+            s["broken_other"]
+        bulk = bulk_properties(s["strain"], s["stress"], s["radial_strain"], broken=broken,
+                               n_bonds=test.n_bonds0, tension=s["broken_tension"])
+        sim = test.sim
+        info = {"particles": int(sim.state.n), "bonds": test.n_bonds0,
+                "bonds_per_particle": 2 * test.n_bonds0 / sim.state.n,
+                "height_m": test.h0, "area_m2": test.area, "dt_s": sim.dt,
+                "plate_speed_m_s": test.plate_speed, "steps": int(steps),
+                "wall_s": float(wall), "us_per_step": 1e6 * wall / max(steps, 1),
+                "stopped": reason, "porosity": float(test.packing.report.porosity)
+                if hasattr(test.packing.report, "porosity") else float("nan"),
+                "material": test.material.as_dict(),
+                "broken_by_mode": {m: int(s[f"broken_{m}"][-1]) for m in _MODES}}
+        return cls(s, bulk, sim.state.pos.copy(), sim.state.radius.copy(),
+                   sim.particle_damage(), sim.breakage.arrays(), info)
+
+    # ------------------------------------------------------------------ views
+    @property
+    def strain(self) -> np.ndarray:
+        return self.series["strain"]
+
+    @property
+    def stress(self) -> np.ndarray:
+        return self.series["stress"]
+
+    def summary(self) -> str:
+        """The bulk properties and the run, as lines of text."""
+        b, i = self.bulk, self.info
+        bm = i["broken_by_mode"]
+        tot = max(sum(bm.values()), 1)
+        return "\n".join([
+            f"f_c       {b.f_c / 1e6:8.2f} MPa     eps_c   {b.eps_c:.6f}",
+            f"E_c(0.4)  {b.E_c04 / 1e9:8.2f} GPa     nu(0.4) {b.nu04:.4f}",
+            f"broken bonds: {100 * b.broken_04:.2f} % at 0.4 f_c, {100 * b.broken_peak:.2f} %"
+            f" at f_c, {100 * b.broken_end:.2f} % at the end; by mode "
+            + ", ".join(f"{m} {100 * n / tot:.1f} %" for m, n in bm.items() if n or m != "other"),
+            f"residual stress {b.residual / 1e6:.2f} MPa; stopped: {i['stopped']}",
+            f"{i['particles']} particles, {i['bonds']} bonds; {i['steps']} steps in "
+            f"{i['wall_s']:.1f} s ({i['us_per_step']:.0f} us/step)"])
+
+    def failure_plane(self) -> tuple[np.ndarray, float]:
+        """Unit normal of the plane best fitting the bonds broken after the peak, and its
+        inclination to the horizontal (degrees; 90 = a vertical split). NaN when fewer
+        than 10 bonds broke after the peak."""
+        kp = int(np.argmax(self.stress))
+        after = self.breaks["step"] > self.series["step"][kp]
+        loc = self.breaks["location"][after]
+        if loc.shape[0] < 10:
+            return np.full(3, np.nan), float("nan")
+        c = loc - loc.mean(axis=0)
+        _, vecs = np.linalg.eigh(c.T @ c)
+        n = vecs[:, 0]
+        angle = float(np.degrees(np.arccos(min(1.0, abs(n[2])))))
+        return n, angle
+
+    # ------------------------------------------------------------------ output
+    def save(self, out: str | Path, *, prefix: str = "compression",
+             title: str = "Uniaxial compression") -> dict[str, Path]:
+        """Write ``<prefix>_curve.csv``, ``_summary.json``, ``_stress_strain.png``,
+        ``_broken_bonds.png``, ``_damage_slice.png`` and ``_normalised.png`` in ``out``."""
+        from .eurocode import plot_normalised
+
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        paths: dict[str, Path] = {}
+        data = np.column_stack([self.series[c] for c in COLUMNS])
+        paths["curve"] = out / f"{prefix}_curve.csv"
+        np.savetxt(paths["curve"], data, delimiter=",", header=",".join(COLUMNS), comments="",
+                   fmt="%.10g")
+        normal, angle = self.failure_plane()
+        summary = {"bulk": self.bulk.as_dict(), "thesis_units": self.bulk.table_row(),
+                   "failure_plane_normal": normal.tolist(),
+                   "failure_plane_inclination_deg": angle, **self.info}
+        paths["summary"] = out / f"{prefix}_summary.json"
+        paths["summary"].write_text(json.dumps(summary, indent=2, default=float))
+        paths["stress_strain"] = plot_stress_strain(
+            self.strain, self.stress, out / f"{prefix}_stress_strain.png", title=title)
+        counts = {m: self.series[f"broken_{m}"] for m in _MODES}
+        paths["broken_bonds"] = plot_broken_bonds(self.strain, counts,
+                                                  out / f"{prefix}_broken_bonds.png",
+                                                  total_bonds=self.info["bonds"])
+        paths["damage_slice"] = self.plot_damage(out / f"{prefix}_damage_slice.png")
+        paths["normalised"] = plot_normalised([self], out / f"{prefix}_normalised.png")
+        return paths
+
+    def plot_damage(self, path: str | Path) -> Path:
+        """Damage in a vertical slab through the axis, turned to face the failure plane
+        (the slab contains the plane's normal, so an inclined plane shows as a line)."""
+        pos = self.positions
+        c = pos.mean(axis=0)
+        normal, angle = self.failure_plane()
+        phi = 0.0 if not np.isfinite(angle) or abs(normal[2]) > 0.999 else \
+            float(np.arctan2(normal[1], normal[0]))
+        cs, sn = np.cos(phi), np.sin(phi)
+        rel = pos - c
+        turned = np.column_stack([cs * rel[:, 0] + sn * rel[:, 1],
+                                  -sn * rel[:, 0] + cs * rel[:, 1], rel[:, 2]]) + c
+        title = "damage 1 - B/B0, vertical slice"
+        if np.isfinite(angle):
+            title += f"; failure plane {angle:.0f} deg from horizontal"
+        return plot_damage_slice(turned, self.radii, np.nan_to_num(self.damage), path,
+                                 normal="y", at=float(c[1]), title=title)

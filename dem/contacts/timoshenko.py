@@ -29,10 +29,8 @@ from ..quaternion import (
     qconj,
     qexp,
     qfrom_two_vectors,
-    qlog,
     qmul,
     qnormalize,
-    qpow_half,
     qrotate,
     qrotate_inv,
     scale,
@@ -119,59 +117,249 @@ def _break(b, mode, intact, modes, break_step, step, out, floc):
     return 1
 
 
+# Fast helpers of the co-rotational kernel. Each is branch-free (selects only) so that the
+# bond loop vectorises; the rare cases they do not cover (an antiparallel frame map, a
+# relative rotation above 0.089 rad, a bond near failure) are flagged and redone by the
+# general scalar path, which uses the very same arithmetic where both apply.
+_SERIES_T2 = 2.0e-3  # series qlog while tan^2(angle/2) < 2e-3 (angle < 0.089 rad): error < 1e-17
+
+
+@nb.njit(cache=True, inline="always")
+def _qunit(q):
+    """``q`` scaled to unit length (one square root, one division)."""
+    r = 1.0 / math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    return (q[0] * r, q[1] * r, q[2] * r, q[3] * r)
+
+
+@nb.njit(cache=True, inline="always")
+def _qsqrt(q):
+    """Square root of a unit quaternion, shortest path, trig-free: ``unit(1 + q)`` with
+    ``q`` first flipped to ``w >= 0`` (the same rotation as ``qexp(qlog(q) / 2)``)."""
+    s = -1.0 if q[0] < 0.0 else 1.0
+    return _qunit((1.0 + s * q[0], s * q[1], s * q[2], s * q[3]))
+
+
+@nb.njit(cache=True, inline="always")
+def _qalign(a, b):
+    """Smallest rotation taking unit ``a`` onto unit ``b`` (not antiparallel: see
+    :func:`_qalign_ok`)."""
+    d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    return _qunit((1.0 + d, a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                   a[0] * b[1] - a[1] * b[0]))
+
+
+@nb.njit(cache=True, inline="always")
+def _qalign_ok(a, b):
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] >= -1.0 + 1e-14
+
+
+@nb.njit(cache=True, inline="always")
+def _qlog_series(q):
+    """Rotation vector (rad) of a unit quaternion by the series of ``atan(t)/t`` (valid
+    while the second return, ``tan^2`` of half the angle, is below ``_SERIES_T2``)."""
+    s = -1.0 if q[0] < 0.0 else 1.0
+    w, x, y, z = s * q[0], s * q[1], s * q[2], s * q[3]
+    t2 = (x * x + y * y + z * z) / (w * w)
+    # atan(t)/t = 1 - t^2/3 + t^4/5 - ... - t^10/11; the first term left out, t^12/13 < 1e-17
+    f = 2.0 / w * (1.0 - t2 * (1.0 / 3.0 - t2 * (0.2 - t2 * (1.0 / 7.0 - t2 * (
+        1.0 / 9.0 - t2 * (1.0 / 11.0))))))
+    return (f * x, f * y, f * z), t2
+
+
+@nb.njit(cache=True, inline="always")
+def _qlog_general(q):
+    """Rotation vector (rad) of a unit quaternion, any angle in [0, pi]."""
+    v, t2 = _qlog_series(q)
+    if t2 < _SERIES_T2:
+        return v
+    s = -1.0 if q[0] < 0.0 else 1.0
+    w, x, y, z = s * q[0], s * q[1], s * q[2], s * q[3]
+    n = math.sqrt(x * x + y * y + z * z)
+    f = 2.0 * math.atan2(n, w) / n
+    return (f * x, f * y, f * z)
+
+
+@nb.njit(cache=True, inline="always")
+def _corot_frame(b, bi, bj, pos, quat, qea, qeb, general):
+    """Co-rotated frame of bond ``b``: ``(ok, rr, ta, tb, l)``, the frame quaternion, both
+    end frames and the chord length (m); ``ok`` is False where the frame map is
+    antiparallel (handled only when ``general``)."""
+    a = bi[b]
+    c = bj[b]
+    ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
+              (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
+    tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
+              (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
+    qm = qmul(ta, _qsqrt(qmul(qconj(ta), tb)))  # mean end rotation
+    return _corot_align(b, bi, bj, pos, qm, ta, tb, general)
+
+
+@nb.njit(cache=True, inline="always")
+def _corot_align(b, bi, bj, pos, qm, ta, tb, general):
+    """Second half of :func:`_corot_frame`: turn the mean frame ``qm`` onto the chord."""
+    a = bi[b]
+    c = bj[b]
+    chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
+    l = norm(chord)
+    x = scale(chord, 1.0 / l)
+    e = qrotate(qm, _E1)
+    ok = _qalign_ok(e, x)
+    if general and not ok:
+        qal = qfrom_two_vectors(e, x)
+    else:
+        qal = _qalign(e, x)
+    return ok, _qunit(qmul(qal, qm)), ta, tb, l
+
+
+@nb.njit(cache=True, inline="always")
+def _corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor, bowing, general):
+    """Local end loads of bond ``b`` in the frame ``rr``: ``(ok, f)`` where ``f`` holds the
+    eight independent components ``(N, V_y, V_z, T, M_ay, M_az, M_by, M_bz)`` (N, N m) and
+    ``ok`` says the fast path was exact (small relative rotations, no strength reached);
+    with ``general`` any rotation is handled and ``ok`` only reports the strengths."""
+    rrc = qconj(rr)
+    if general:
+        tha = _qlog_general(qmul(rrc, ta))
+        thb = _qlog_general(qmul(rrc, tb))
+    else:
+        tha, t2a = _qlog_series(qmul(rrc, ta))
+        thb, t2b = _qlog_series(qmul(rrc, tb))
+    return _corot_loads(b, tha, thb, l, L0, k, geom, strength, tau_factor, bowing)
+
+
+@nb.njit(cache=True, inline="always")
+def _corot_loads(b, tha, thb, l, L0, k, geom, strength, tau_factor, bowing):
+    """Second half of :func:`_corot_forces`: loads from the end rotations ``tha``, ``thb``
+    (rad) in the bond frame and the chord length ``l`` (m)."""
+    ok = True
+    kax, kto, k3, k4 = k[b, 0], k[b, 1], k[b, 4], k[b, 5]
+    l0 = L0[b]
+    ext = l - l0
+    if bowing:  # arc length of the cubic deflected shape minus the chord
+        ext += l0 / 30.0 * (2.0 * tha[1] * tha[1] - tha[1] * thb[1] + 2.0 * thb[1] * thb[1]
+                            + 2.0 * tha[2] * tha[2] - tha[2] * thb[2] + 2.0 * thb[2] * thb[2])
+    nax = kax * ext
+    tor = kto * (tha[0] - thb[0])
+    may = k3 * tha[1] + k4 * thb[1]
+    mby = k4 * tha[1] + k3 * thb[1]
+    maz = k3 * tha[2] + k4 * thb[2]
+    mbz = k4 * tha[2] + k3 * thb[2]
+    if bowing:  # N d(ext)/d(theta): the axial force acting on the bowed shape
+        g = nax * l0 / 30.0
+        may += g * (4.0 * tha[1] - thb[1])
+        mby += g * (4.0 * thb[1] - tha[1])
+        maz += g * (4.0 * tha[2] - thb[2])
+        mbz += g * (4.0 * thb[2] - tha[2])
+    vy = (maz + mbz) / l
+    vz = -(may + mby) / l
+    # strengths: the same stresses as _failure_mode; any exceeded goes to the general path
+    A, I, J, rb = geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3]
+    sN = nax / A
+    sMa = rb * math.sqrt(may * may + maz * maz) / I
+    sMb = rb * math.sqrt(mby * mby + mbz * mbz) / I
+    tau = tau_factor * math.sqrt(vy * vy + vz * vz) / A + abs(tor) * rb / J
+    ok = (ok & (max(sN + sMa, sN + sMb) <= strength[b, 1])
+          & (-min(sN - sMa, sN - sMb) <= strength[b, 0]) & (tau <= strength[b, 2]))
+    return ok, (nax, vy, vz, tor, may, maz, mby, mbz)
+
+
+@nb.njit(cache=True, inline="always")
+def _store_corot(b, live, rr, f, floc, out):
+    """Write local forces ``floc[b]`` and global restoring loads ``out[b]`` (zeros when
+    not ``live``). ``-F_b`` turned global is ``+(-F_a)`` turned global: rotation is linear
+    and negation exact, so one rotation serves both ends."""
+    nax, vy, vz, tor, may, maz, mby, mbz = f
+    loc = (-nax, vy, vz, tor, may, maz, nax, -vy, -vz, -tor, mby, mbz)
+    fa = qrotate(rr, (-nax, vy, vz))
+    ma = qrotate(rr, (tor, may, maz))
+    mb = qrotate(rr, (-tor, mby, mbz))
+    glb = (-fa[0], -fa[1], -fa[2], -ma[0], -ma[1], -ma[2],
+           fa[0], fa[1], fa[2], -mb[0], -mb[1], -mb[2])
+    for m in range(12):
+        floc[b, m] = loc[m] if live else 0.0
+        out[b, m] = glb[m] if live else 0.0
+
+
+_BLOCK = 32  # bonds per block of the fast pass
+_CHUNK = 32 * _BLOCK  # bonds per parallel work item
+
+
 def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
-                       bowing, intact, modes, break_step, step, floc, out):
+                       bowing, intact, modes, break_step, step, floc, out, redo):
+    """A fast pass over blocks of bonds, then the general path for the bonds it flagged in
+    ``redo`` (antiparallel frame map, relative rotation above 0.089 rad, strength reached).
+
+    The fast pass splits each block in two short loops (frames, then forces) through a
+    small scratch array: one bond is a long chain of dependent square roots and divisions,
+    and short loops let the processor overlap many bonds' chains. Both passes share the
+    arithmetic, so the results do not depend on which pass computed a bond.
+    """
     nbond = bi.shape[0]
+    nchunk = (nbond + _CHUNK - 1) // _CHUNK
+    for ch in nb.prange(nchunk):
+        tmp = np.empty((_BLOCK, 13))
+        for b0 in range(ch * _CHUNK, min(nbond, (ch + 1) * _CHUNK), _BLOCK):
+            m = min(_BLOCK, nbond - b0)
+            for s in range(m):
+                b = b0 + s
+                a = bi[b]
+                c = bj[b]
+                ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
+                          (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
+                tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
+                          (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
+                qm = qmul(ta, _qsqrt(qmul(qconj(ta), tb)))
+                t = tmp[s]
+                for r in range(4):
+                    t[r] = qm[r]
+                    t[4 + r] = ta[r]
+                    t[8 + r] = tb[r]
+            for s in range(m):
+                t = tmp[s]
+                ok, rr, ta, tb, l = _corot_align(b0 + s, bi, bj, pos, (t[0], t[1], t[2], t[3]),
+                                                 (t[4], t[5], t[6], t[7]),
+                                                 (t[8], t[9], t[10], t[11]), False)
+                for r in range(4):
+                    t[r] = rr[r]
+                    t[4 + r] = ta[r]
+                    t[8 + r] = tb[r]
+                t[12] = l if ok else -1.0
+            for s in range(m):
+                t = tmp[s]
+                rrc = (t[0], -t[1], -t[2], -t[3])
+                tha, t2a = _qlog_series(qmul(rrc, (t[4], t[5], t[6], t[7])))
+                thb, t2b = _qlog_series(qmul(rrc, (t[8], t[9], t[10], t[11])))
+                for r in range(3):
+                    t[4 + r] = tha[r]
+                    t[8 + r] = thb[r]
+                t[7] = max(t2a, t2b)
+            for s in range(m):
+                b = b0 + s
+                t = tmp[s]
+                rr = (t[0], t[1], t[2], t[3])
+                ok, f = _corot_loads(b, (t[4], t[5], t[6]), (t[8], t[9], t[10]), abs(t[12]),
+                                     L0, k, geom, strength, tau_factor, bowing)
+                ok = ok & (t[12] > 0.0) & (t[7] < _SERIES_T2)
+                live = intact[b] & ok
+                redo[b] = intact[b] & (not ok)
+                _store_corot(b, live, rr, f, floc, out)
     nbroken = 0
     for b in nb.prange(nbond):
-        if not intact[b]:
-            continue
-        a = bi[b]
-        c = bj[b]
-        ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
-                  (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
-        tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
-                  (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
-        qm = qmul(ta, qpow_half(qmul(qconj(ta), tb)))
-        chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
-        l = norm(chord)
-        x = scale(chord, 1.0 / l)
-        rr = qnormalize(qmul(qfrom_two_vectors(qrotate(qm, _E1), x), qm))
-        rrc = qconj(rr)
-        tha = qlog(qmul(rrc, ta))
-        thb = qlog(qmul(rrc, tb))
-        kax, kto, k3, k4 = k[b, 0], k[b, 1], k[b, 4], k[b, 5]
-        f = floc[b]
-        ext = l - L0[b]
-        if bowing:  # arc length of the cubic deflected shape minus the chord
-            ext += L0[b] / 30.0 * (2.0 * tha[1] * tha[1] - tha[1] * thb[1] + 2.0 * thb[1] * thb[1]
-                                   + 2.0 * tha[2] * tha[2] - tha[2] * thb[2]
-                                   + 2.0 * thb[2] * thb[2])
-        nax = kax * ext
-        f[6] = nax
-        f[0] = -nax
-        f[3] = kto * (tha[0] - thb[0])
-        f[9] = -f[3]
-        f[4] = k3 * tha[1] + k4 * thb[1]
-        f[10] = k4 * tha[1] + k3 * thb[1]
-        f[5] = k3 * tha[2] + k4 * thb[2]
-        f[11] = k4 * tha[2] + k3 * thb[2]
-        if bowing:  # N d(ext)/d(theta): the axial force acting on the bowed shape
-            g = nax * L0[b] / 30.0
-            f[4] += g * (4.0 * tha[1] - thb[1])
-            f[10] += g * (4.0 * thb[1] - tha[1])
-            f[5] += g * (4.0 * tha[2] - thb[2])
-            f[11] += g * (4.0 * thb[2] - tha[2])
-        f[1] = (f[5] + f[11]) / l
-        f[7] = -f[1]
-        f[2] = -(f[4] + f[10]) / l
-        f[8] = -f[2]
-        mode = _failure_mode(f, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3], tau_factor,
-                             strength[b, 0], strength[b, 1], strength[b, 2])
-        if mode:
-            nbroken += _break(b, mode, intact, modes, break_step, step, out, floc)
-            continue
-        _write_out(out, b, rr, f)
+        if redo[b]:
+            ok, rr, ta, tb, l = _corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
+            ok, f = _corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor,
+                                  bowing, True)
+            mode = 0
+            if not ok:
+                loc = (-f[0], f[1], f[2], f[3], f[4], f[5], f[0], -f[1], -f[2], -f[3], f[6],
+                       f[7])
+                mode = _failure_mode(loc, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3],
+                                     tau_factor, strength[b, 0], strength[b, 1],
+                                     strength[b, 2])
+            if mode:
+                nbroken += _break(b, mode, intact, modes, break_step, step, out, floc)
+            else:
+                _store_corot(b, True, rr, f, floc, out)
     return nbroken
 
 
@@ -203,12 +391,12 @@ def _incremental_impl(bi, bj, pos, omega, dt, L0, k, geom, strength, tau_factor,
             if spin != 0.0:
                 qn = qmul(qexp(scale(xnew, spin)), qn)
             # increments are expressed in the mid-step frame (second-order objective)
-            qmid = qnormalize(qmul(qpow_half(qmul(qn, qconj(q))), q))
+            qmid = qnormalize(qmul(_qsqrt(qmul(qn, qconj(q))), q))
             ta = qrotate_inv(qmid, wa)
             tb = qrotate_inv(qmid, wb)
             # the relative transverse displacement is the exact chord rotation psi times L0,
             # so a rigid rotation bends nothing, whatever the step or the stretch
-            psi = qrotate_inv(qmid, qlog(qal))
+            psi = qrotate_inv(qmid, _qlog_general(qal))
             dy = -L0[b] * psi[2]  # d_ay - d_by
             dz = L0[b] * psi[1]  # d_az - d_bz
             f[1] += k1 * dy + k2 * (ta[2] + tb[2])
@@ -235,8 +423,10 @@ def _incremental_impl(bi, bj, pos, omega, dt, L0, k, geom, strength, tau_factor,
     return nbroken
 
 
-_corot_serial = nb.njit(cache=True)(_corotational_impl)
-_corot_parallel = nb.njit(cache=True, parallel=True)(_corotational_impl)
+# error_model="numpy": a float division by zero gives inf/nan (caught by the integrator's
+# non-finite check) instead of a Python exception test on every division
+_corot_serial = nb.njit(cache=True, error_model="numpy")(_corotational_impl)
+_corot_parallel = nb.njit(cache=True, parallel=True, error_model="numpy")(_corotational_impl)
 _incr_serial = nb.njit(cache=True)(_incremental_impl)
 _incr_parallel = nb.njit(cache=True, parallel=True)(_incremental_impl)
 
@@ -413,6 +603,7 @@ class TimoshenkoBond(BondedLaw):
         _initial_frames(i, j, state.pos, state.quat, self.qframe, self.qea, self.qeb)
         self.floc = np.zeros((nb_, 12))
         self.fresh = np.ones(nb_, bool)
+        self._redo = np.zeros(nb_, bool)  # co-rotational: bonds the fast pass left over
 
     # ------------------------------------------------------------------ step
     def compute(self, state, dt: float, step: int, time: float) -> int:
@@ -422,7 +613,7 @@ class TimoshenkoBond(BondedLaw):
             nbroken = kern(self.i, self.j, state.pos, state.quat, self.L0, self.k, self.geom,
                            self.strength, self.tau_factor, self.qea, self.qeb, self.bowing,
                            self.intact,
-                           self.mode, self.break_step, step, self.floc, self.out)
+                           self.mode, self.break_step, step, self.floc, self.out, self._redo)
         else:
             kern = _incr_parallel if par else _incr_serial
             nbroken = kern(self.i, self.j, state.pos, state.omega, dt, self.L0,
@@ -530,9 +721,9 @@ def _mean_frames(bi, bj, pos, quat, qea, qeb, out):
                   (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
         tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
                   (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
-        qm = qmul(ta, qpow_half(qmul(qconj(ta), tb)))
+        qm = qmul(ta, _qsqrt(qmul(qconj(ta), tb)))
         chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
         x = scale(chord, 1.0 / norm(chord))
-        rr = qnormalize(qmul(qfrom_two_vectors(qrotate(qm, (1.0, 0.0, 0.0)), x), qm))
+        rr = _qunit(qmul(qfrom_two_vectors(qrotate(qm, (1.0, 0.0, 0.0)), x), qm))
         for m in range(4):
             out[b, m] = rr[m]

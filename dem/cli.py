@@ -14,6 +14,7 @@ import sys
 COMMANDS: dict[str, tuple[str, str]] = {
     "verify": ("dem.verification.command", "run the beam-theory verification cases A-F"),
     "run": ("dem.scene_command", "run a scene file: dem run SCENE.toml --out DIR [--resume]"),
+    "compress": ("dem.lab.command", "crush a bonded concrete cylinder (case G): dem compress"),
 }
 
 

@@ -1,0 +1,95 @@
+"""Verification case G: the reference compression test, one or several seeds, printed
+beside thesis Table 4.6; the default is a 50 x 100 mm specimen that runs in about a
+minute, ``full=True`` the thesis-size 100 x 200 mm cylinder."""
+
+from __future__ import annotations
+
+import csv
+import os
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from .compression import CompressionTest
+from .eurocode import plot_normalised
+from .measures import summarise
+from .parameters import BondedMaterial
+from .result import CompressionResult
+from .specimens import reference_cylinder, small_cylinder
+from .stopping import StopCriteria
+
+#: thesis Table 4.6: mean of five seeds and CoV (%)
+TABLE_4_6 = {"f_c (MPa)": (30.95, 1.28), "eps_c": (0.001248, 1.61),
+             "E_c(0.4) (GPa)": (28.46, 0.12), "nu(0.4)": (0.1959, 0.67)}
+
+
+def default_cache() -> Path:
+    """Where packed specimens are kept between runs (``$DEM_CACHE`` or ~/.cache/dem)."""
+    root = os.environ.get("DEM_CACHE") or Path.home() / ".cache" / "dem"
+    return Path(root) / "specimens"
+
+
+def case_g(*, full: bool = False, seeds: int = 1, out: str | Path = "runs/compress",
+           cache: str | Path | None = None, record: bool = True, max_strain: float = 0.004,
+           post_peak: float = 0.6, dt: float | None = None, max_wall: float | None = None,
+           log: Callable[[str], None] = print) -> list[CompressionResult]:
+    """Run case G for ``seeds`` strength seeds (0, 1, ...); write each seed's outputs in
+    ``out`` and ``bulk_properties.csv``; print the table beside Table 4.6."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    cache = default_cache() if cache is None else Path(cache)
+    t0 = time.perf_counter()
+    if full:
+        specimen = reference_cylinder(seed=1, cache=cache, verbose=True)
+        mat = BondedMaterial.reference(dt=dt or 1e-7)
+    else:
+        specimen = small_cylinder(seed=1, cache=cache, verbose=True)
+        mat = BondedMaterial.reference(dt=dt or 2e-7)
+    log(f"specimen ready in {time.perf_counter() - t0:.1f} s: {specimen.n} particles, "
+        f"porosity {specimen.report.porosity:.3f}")
+    stop = StopCriteria(post_peak=post_peak, max_strain=max_strain, max_wall=max_wall)
+    results = []
+    for seed in range(seeds):
+        test = CompressionTest(specimen, mat.with_(seed=seed),
+                               record=out / f"seed{seed}.rrd" if record and seed == 0 else None)
+        if seed == 0:
+            for line in test.describe():
+                log(line)
+        log(f"seed {seed}: crushing ...")
+        res = test.run(stop, progress=log)
+        res.save(out, prefix=f"seed{seed}",
+                 title=f"Case G{' (thesis size)' if full else ' (50 x 100 mm)'}, seed {seed}")
+        log(res.summary())
+        results.append(res)
+    if len(results) > 1:
+        plot_normalised(results, out / "normalised_all.png",
+                        labels=[f"seed {k}" for k in range(len(results))])
+    rows = [r.bulk for r in results]
+    with open(out / "bulk_properties.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        keys = list(rows[0].table_row())
+        w.writerow(["seed", *keys, "particles", "bonds", "steps", "wall_s"])
+        for k, (r, res) in enumerate(zip(rows, results)):
+            i = res.info
+            w.writerow([k, *(f"{v:.6g}" for v in r.table_row().values()), i["particles"],
+                        i["bonds"], i["steps"], f"{i['wall_s']:.1f}"])
+    log(table_beside_thesis(rows, full))
+    log(f"outputs in {out}/ ({time.perf_counter() - t0:.0f} s in all)")
+    return results
+
+
+def table_beside_thesis(rows, full: bool) -> str:
+    """Our mean (CoV) of each Table 4.6 property beside the thesis' and the difference."""
+    s = summarise(rows)
+    head = (f"{'property':<16}{'this run':>12}{'CoV %':>8}{'thesis':>12}{'CoV %':>8}"
+            f"{'diff %':>9}")
+    lines = [f"Case G, {len(rows)} seed(s), "
+             + ("thesis-size specimen" if full else "50 x 100 mm specimen (thesis: 100 x 200)"),
+             head, "-" * len(head)]
+    for key, (tm, tc) in TABLE_4_6.items():
+        m, c = s[key]
+        cov = f"{c:8.2f}" if c == c else f"{'-':>8}"
+        lines.append(f"{key:<16}{m:12.4g}{cov}{tm:12.4g}{tc:8.2f}{100 * (m / tm - 1):9.1f}")
+    for key in ("broken at 0.4 f_c (%)", "broken at f_c (%)", "tension share (%)"):
+        lines.append(f"{key:<22}{s[key][0]:6.2f}")
+    return "\n".join(lines)

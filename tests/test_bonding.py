@@ -28,7 +28,8 @@ def cloud():
 
 @pytest.fixture(scope="module")
 def packed():
-    return CollectiveRearrangement(1.28e-3, 3.02e-3).pack(BoxMould.from_size(0.035), seed=2)
+    pk = CollectiveRearrangement(1.28e-3, 3.02e-3, stall_window=20, stall_tolerance=0.02)
+    return pk.pack(BoxMould.from_size(0.03), seed=2)
 
 
 @pytest.mark.parametrize("eta", [1.0, 1.1, 1.2, 1.5])

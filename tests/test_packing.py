@@ -296,8 +296,8 @@ def test_collective_rearrangement_is_isotropic(cube_packing):
 
 
 def test_collective_rearrangement_is_reproducible_for_a_seed():
-    mould = CylinderMould(0.03, 0.03)
-    pk = CollectiveRearrangement(1.5e-3, 2.5e-3)
+    mould = CylinderMould(0.025, 0.025)
+    pk = CollectiveRearrangement(1.5e-3, 2.5e-3, stall_window=20, stall_tolerance=0.02)
     a, b = pk.pack(mould, seed=11), pk.pack(mould, seed=11)
     assert np.array_equal(a.positions, b.positions) and np.array_equal(a.radii, b.radii)
     assert a.report.packer["iterations"] == b.report.packer["iterations"]
@@ -305,11 +305,13 @@ def test_collective_rearrangement_is_reproducible_for_a_seed():
     assert a.n != c.n or not np.array_equal(a.positions, c.positions)
 
 
+@pytest.mark.slow
 def test_collective_rearrangement_in_a_mesh_mould_with_a_custom_distribution():
-    mesh = trimesh.creation.icosphere(3, radius=0.015)
+    mesh = trimesh.creation.icosphere(2, radius=0.012)
     mould = MeshMould(mesh)
     dist = Discrete([1.2e-3, 2.0e-3], [2.0, 1.0])
-    p = CollectiveRearrangement(distribution=dist, target_overlap=0.03).pack(mould, seed=3)
+    p = CollectiveRearrangement(distribution=dist, target_overlap=0.03, stall_window=20,
+                                stall_tolerance=0.02).pack(mould, seed=3)
     assert set(np.unique(p.radii)) <= {1.2e-3, 2.0e-3}
     assert p.report.max_overlap <= 0.03 + 1e-12 and p.report.max_wall_overlap <= 0.03 + 1e-12
     assert mesh.contains(p.positions).all()

@@ -21,10 +21,12 @@
    thesis). The result has no pair overlap above ``target_overlap`` times the
    smaller radius and no wall overlap above it times the particle's radius.
 
-Each iteration is two numba kernels over a CSR Verlet list (cell list, rebuilt when
-a particle has moved half the skin) and one vectorised wall query: no Python loop
-over particles. The per-particle kernel runs in parallel, race-free (each particle
-sums its own row), and the result depends only on the seed.
+Each iteration is two serial numba kernels over a Verlet pair list (cell list,
+rebuilt when a particle has moved half the skin) and one vectorised wall query on
+the particles near the wall: no Python loop over particles. The kernels are serial
+on purpose: an iteration is a few milliseconds of work for 20,000 particles, where
+thread start-up and contention on shared cores would cost more than they save. The
+result depends only on the seed.
 """
 
 from __future__ import annotations
@@ -39,60 +41,71 @@ from ..validation import check_range
 from .base import Packer
 from .distributions import SizeDistribution, Uniform, describe, fill_volume
 from .moulds import MeshMould, Mould
-from .neighbours import _bin, neighbour_list
-
-
-@nb.njit(cache=True, parallel=True)
-def _relax(pos, radius, ptr, nbr, relaxation, disp, rel_over, crowd):
-    """Overlap-driven displacement of every particle (m) and its overlap measures."""
-    n = pos.shape[0]
-    for i in nb.prange(n):
-        dx = 0.0
-        dy = 0.0
-        dz = 0.0
-        worst = 0.0
-        sum_rel = 0.0
-        ri = radius[i]
-        vi = ri * ri * ri
-        for k in range(ptr[i], ptr[i + 1]):
-            j = nbr[k]
-            ex = pos[i, 0] - pos[j, 0]
-            ey = pos[i, 1] - pos[j, 1]
-            ez = pos[i, 2] - pos[j, 2]
-            rj = radius[j]
-            d2 = ex * ex + ey * ey + ez * ez
-            cut = ri + rj
-            if d2 >= cut * cut:
-                continue
-            d = math.sqrt(d2)
-            delta = cut - d
-            if d < 1e-12 * cut:  # coincident centres: split along a fixed, index-based axis
-                ex = 1.0 if i < j else -1.0
-                ey = 0.0
-                ez = 0.0
-                d = 1.0
-            vj = rj * rj * rj
-            share = relaxation * delta * vj / (vi + vj) / d
-            dx += share * ex
-            dy += share * ey
-            dz += share * ez
-            rel = delta / min(ri, rj)
-            if rel > worst:
-                worst = rel
-            sum_rel += delta / cut
-        disp[i, 0] = dx
-        disp[i, 1] = dy
-        disp[i, 2] = dz
-        rel_over[i] = worst
-        crowd[i] = sum_rel
+from .neighbours import _bin, pair_list
 
 
 @nb.njit(cache=True)
-def _move(pos, disp, radius, moved, max_step):
-    """Apply the displacements, each capped at ``max_step`` radii; return the largest
-    accumulated move since the last list build (m)."""
+def _relax(pos, radius, pa, pb, relaxation, disp, rel, crowd):
+    """Overlap-driven displacement of every particle (m) and its overlap measures,
+    accumulated over the Verlet pairs ``pa``-``pb`` (serial, so race-free)."""
+    disp[:] = 0.0
+    rel[:] = 0.0
+    crowd[:] = 0.0
+    for k in range(pa.size):
+        i = pa[k]
+        j = pb[k]
+        ex = pos[i, 0] - pos[j, 0]
+        ey = pos[i, 1] - pos[j, 1]
+        ez = pos[i, 2] - pos[j, 2]
+        ri = radius[i]
+        rj = radius[j]
+        d2 = ex * ex + ey * ey + ez * ez
+        cut = ri + rj
+        if d2 >= cut * cut:
+            continue
+        d = math.sqrt(d2)
+        delta = cut - d
+        if d < 1e-12 * cut:  # coincident centres: split along a fixed axis
+            ex = 1.0
+            ey = 0.0
+            ez = 0.0
+            d = 1.0
+        vi = ri * ri * ri
+        vj = rj * rj * rj
+        f = relaxation * delta / ((vi + vj) * d)
+        si = f * vj  # the heavier particle moves less
+        sj = f * vi
+        disp[i, 0] += si * ex
+        disp[i, 1] += si * ey
+        disp[i, 2] += si * ez
+        disp[j, 0] -= sj * ex
+        disp[j, 1] -= sj * ey
+        disp[j, 2] -= sj * ez
+        r = delta / min(ri, rj)
+        if r > rel[i]:
+            rel[i] = r
+        if r > rel[j]:
+            rel[j] = r
+        c = delta / cut
+        crowd[i] += c
+        crowd[j] += c
+
+
+@nb.njit(cache=True)
+def _move(pos, disp, radius, rel, moved, max_step, limit):
+    """Largest relative overlap and the summed squared overlap; when the largest is above
+    ``limit``, apply the displacements (each capped at ``max_step`` radii). Returns
+    ``(worst, energy, largest move since the last list build (m))``."""
     n = pos.shape[0]
-    worst_moved = 0.0
+    worst = 0.0
+    energy = 0.0
+    for i in range(n):
+        energy += rel[i] * rel[i]
+        if rel[i] > worst:
+            worst = rel[i]
+    far = 0.0
+    if worst <= limit:
+        return worst, energy, far
     for i in range(n):
         s = math.sqrt(disp[i, 0] ** 2 + disp[i, 1] ** 2 + disp[i, 2] ** 2)
         cap = max_step * radius[i]
@@ -100,36 +113,32 @@ def _move(pos, disp, radius, moved, max_step):
         for k in range(3):
             pos[i, k] += f * disp[i, k]
         moved[i] += f * s
-        if moved[i] > worst_moved:
-            worst_moved = moved[i]
-    return worst_moved
+        if moved[i] > far:
+            far = moved[i]
+    return worst, energy, far
 
 
-@nb.njit(cache=True, parallel=True)
-def _removal(pos, radius, ptr, nbr, rel_over, crowd, limit):
+@nb.njit(cache=True)
+def _removal(pos, radius, pa, pb, rel, crowd, limit):
     """Particles to remove: above ``limit`` and the most crowded among their overlapping
     neighbours that are above it too (ties to the larger index), so no two partners of
     one overlap go in the same round."""
-    n = pos.shape[0]
-    out = np.zeros(n, np.bool_)
-    for i in nb.prange(n):
-        if rel_over[i] <= limit:
+    out = rel > limit
+    for k in range(pa.size):
+        i = pa[k]
+        j = pb[k]
+        if rel[i] <= limit or rel[j] <= limit:
             continue
-        best = True
-        for k in range(ptr[i], ptr[i + 1]):
-            j = nbr[k]
-            if rel_over[j] <= limit:
-                continue
-            ex = pos[i, 0] - pos[j, 0]
-            ey = pos[i, 1] - pos[j, 1]
-            ez = pos[i, 2] - pos[j, 2]
-            cut = radius[i] + radius[j]
-            if ex * ex + ey * ey + ez * ez >= cut * cut:
-                continue
-            if crowd[j] > crowd[i] or (crowd[j] == crowd[i] and j > i):
-                best = False
-                break
-        out[i] = best
+        ex = pos[i, 0] - pos[j, 0]
+        ey = pos[i, 1] - pos[j, 1]
+        ez = pos[i, 2] - pos[j, 2]
+        cut = radius[i] + radius[j]
+        if ex * ex + ey * ey + ez * ez >= cut * cut:
+            continue
+        if crowd[j] > crowd[i] or (crowd[j] == crowd[i] and j > i):
+            out[i] = False
+        else:
+            out[j] = False
     return out
 
 
@@ -198,11 +207,11 @@ class CollectiveRearrangement(Packer):
     # ------------------------------------------------------------------ algorithm
     @staticmethod
     def _lists(mould: Mould, pos, radius, skin):
-        """Verlet list and the particles that may touch the wall before the next rebuild."""
-        ptr, nbr = neighbour_list(pos, radius, skin)
-        dw, _ = mould.wall_distance(pos)
+        """Verlet pairs and the particles that may touch the wall before the next rebuild."""
+        pa, pb = pair_list(pos, radius, skin)
+        dw, _ = mould.near_wall_distance(pos)
         near = np.flatnonzero(dw < radius + skin)
-        return ptr, nbr, near
+        return pa, pb, near
 
     def _pack(self, mould: Mould, rng: np.random.Generator):
         radius = fill_volume(self.distribution, rng, (1.0 - self.initial_porosity) * mould.volume)
@@ -214,20 +223,24 @@ class CollectiveRearrangement(Packer):
         disp = np.empty_like(pos)
         rel = np.empty(radius.size)
         crowd = np.empty(radius.size)
-        ptr, nbr, near = self._lists(mould, pos, radius, skin)
+        pa, pb, near = self._lists(mould, pos, radius, skin)
         moved = np.zeros(radius.size)
         limit = self.initial_limit
         it = 0
         stages = 0
         removal_rounds = 0
         history: list[float] = []
+        stage_iterations: list[int] = []
+        it_stage = 0
+        w = self.stall_window
         while True:
             # ---- relax until every overlap is under the limit, or the relaxation stalls
-            energy: list[float] = []
+            energy = np.full(w + 1, np.inf)
+            k = 0
             while True:
-                _relax(pos, radius, ptr, nbr, self.relaxation, disp, rel, crowd)
+                _relax(pos, radius, pa, pb, self.relaxation, disp, rel, crowd)
                 if near.size:
-                    dw, normal = mould.wall_distance(pos[near])
+                    dw, normal = mould.near_wall_distance(pos[near])
                     wall = radius[near] - dw
                     hit = wall > 0.0
                     if hit.any():
@@ -236,24 +249,23 @@ class CollectiveRearrangement(Packer):
                         wrel = wall[hit] / radius[ids]
                         rel[ids] = np.maximum(rel[ids], wrel)
                         crowd[ids] += 0.5 * wrel
-                worst = float(rel.max())
-                if worst <= limit or it >= self.max_iterations:
+                stop = limit if it < self.max_iterations else np.inf
+                worst, e, far = _move(pos, disp, radius, rel, moved, 0.5, stop)
+                if worst <= stop:
                     break
-                e = float(rel @ rel)
-                if _move(pos, disp, radius, moved, 0.5) > 0.5 * skin:
-                    ptr, nbr, near = self._lists(mould, pos, radius, skin)
-                    moved[:] = 0.0
                 it += 1
-                energy.append(e)
-                w = self.stall_window
-                if len(energy) > w and energy[-1] > (1.0 - self.stall_tolerance) * energy[-1 - w]:
+                it_stage += 1
+                if far > 0.5 * skin:
+                    pa, pb, near = self._lists(mould, pos, radius, skin)
+                    moved[:] = 0.0
+                energy[k % (w + 1)] = e
+                k += 1
+                if k > w and e > (1.0 - self.stall_tolerance) * energy[k % (w + 1)]:
                     break
             if worst > limit:
                 # ---- remove the most crowded particles that stay above the limit
                 cut = limit if it < self.max_iterations else self.target_overlap
-                gone = _removal(pos, radius, ptr, nbr, rel, crowd, cut)
-                if not gone.any():  # cannot happen with rel > cut; guard all the same
-                    gone = rel > cut
+                gone = _removal(pos, radius, pa, pb, rel, crowd, cut)
                 keep = ~gone
                 pos = np.ascontiguousarray(pos[keep])
                 radius = np.ascontiguousarray(radius[keep])
@@ -263,10 +275,12 @@ class CollectiveRearrangement(Packer):
                 moved = np.zeros(radius.size)
                 if radius.size == 0:
                     break
-                ptr, nbr, near = self._lists(mould, pos, radius, skin)
+                pa, pb, near = self._lists(mould, pos, radius, skin)
                 removal_rounds += 1
                 continue
             history.append(limit)
+            stage_iterations.append(it_stage)
+            it_stage = 0
             stages += 1
             if limit <= self.target_overlap:
                 break
@@ -275,7 +289,8 @@ class CollectiveRearrangement(Packer):
             pos, radius = _spatial_order(pos, radius)
         info = {"iterations": it, "inserted": int(n_inserted),
                 "removed": int(n_inserted - radius.size), "stages": stages,
-                "removal_rounds": removal_rounds, "limits": history}
+                "removal_rounds": removal_rounds, "limits": history,
+                "stage_iterations": stage_iterations}
         return pos, radius, info
 
 

@@ -51,6 +51,11 @@ class Mould(ABC):
     def to_dict(self) -> dict:
         """Description from which :func:`mould_from_dict` rebuilds the mould."""
 
+    def near_wall_distance(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Like :meth:`wall_distance` for points known to be inside; may answer only
+        "at least this far" for points deep inside (the mesh mould does)."""
+        return self.wall_distance(points)
+
     def contains(self, points: np.ndarray) -> np.ndarray:
         """True for points strictly inside."""
         return self.wall_distance(np.atleast_2d(points))[0] > 0.0
@@ -128,6 +133,40 @@ class BoxMould(Mould):
 
 
 # --------------------------------------------------------------------------- cylinder
+@nb.njit(cache=True)
+def _cylinder_distance(points, base, R, H, dist, normal):
+    """Exact signed distance (> 0 inside) to an upright cylinder and the inward normal."""
+    for q in range(points.shape[0]):
+        x = points[q, 0] - base[0]
+        y = points[q, 1] - base[1]
+        z = points[q, 2] - base[2]
+        rho = math.sqrt(x * x + y * y)
+        if rho > 0.0:
+            ex, ey = x / rho, y / rho
+        else:
+            ex, ey = 1.0, 0.0  # any radial direction on the axis
+        dr = R - rho  # > 0 inside the curved wall
+        if z <= H - z:
+            dz, ez = z, 1.0  # nearer the bottom: inward is +z
+        else:
+            dz, ez = H - z, -1.0
+        if dr >= 0.0 and dz >= 0.0:
+            if dr <= dz:
+                dist[q] = dr
+                normal[q, 0], normal[q, 1], normal[q, 2] = -ex, -ey, 0.0
+            else:
+                dist[q] = dz
+                normal[q, 0], normal[q, 1], normal[q, 2] = 0.0, 0.0, ez
+        else:  # outside: distance to the rectangle in the (rho, z) half-plane
+            xr = max(-dr, 0.0)
+            xz = max(-dz, 0.0)
+            d = math.sqrt(xr * xr + xz * xz)
+            dist[q] = -d
+            normal[q, 0] = -xr * ex / d
+            normal[q, 1] = -xr * ey / d
+            normal[q, 2] = xz * ez / d
+
+
 class CylinderMould(Mould):
     """Upright circular cylinder: ``diameter`` and ``height`` (m), axis along z,
     base centred at ``base`` (default the origin, so it spans ``0 <= z <= height``)."""
@@ -155,32 +194,11 @@ class CylinderMould(Mould):
         return lo, self.base + np.array([r, r, self.height])
 
     def wall_distance(self, points):
-        p = np.atleast_2d(np.asarray(points, float)) - self.base
-        rho = np.hypot(p[:, 0], p[:, 1])
-        safe = np.where(rho > 0.0, rho, 1.0)
-        er = np.column_stack([p[:, 0] / safe, p[:, 1] / safe, np.zeros(p.shape[0])])
-        er[rho == 0.0, 0] = 1.0  # any radial direction on the axis
-        dr = self.radius - rho  # > 0 inside the curved wall
-        dz_lo, dz_hi = p[:, 2], self.height - p[:, 2]
-        dz = np.minimum(dz_lo, dz_hi)
-        ez = np.where(dz_lo <= dz_hi, 1.0, -1.0)
+        p = np.ascontiguousarray(np.atleast_2d(np.asarray(points, float)))
+        dist = np.empty(p.shape[0])
         normal = np.empty_like(p)
-        use_r = dr <= dz
-        normal[use_r] = -er[use_r]
-        normal[~use_r] = 0.0
-        normal[~use_r, 2] = ez[~use_r]
-        d = np.minimum(dr, dz)
-        # outside in the (rho, z) half-plane: Euclidean distance to the rectangle
-        xr, xz = np.maximum(-dr, 0.0), np.maximum(-dz, 0.0)
-        d_out = np.hypot(xr, xz)
-        out = d_out > 0.0
-        if out.any():
-            # inward normal = -(xr e_r + xz (outward axial)) / |.|
-            ax_out = -ez[out]
-            normal[out] = -(xr[out, None] * er[out] + (xz[out] * ax_out)[:, None]
-                            * np.array([0.0, 0.0, 1.0])) / d_out[out, None]
-            d = np.where(out, -d_out, d)
-        return d, normal
+        _cylinder_distance(p, self.base, self.radius, self.height, dist, normal)
+        return dist, normal
 
     def sample(self, n, rng):
         n = int(n)
@@ -378,13 +396,20 @@ class MeshMould(Mould):
     def bounds(self):
         return self.mesh.bounds[0].copy(), self.mesh.bounds[1].copy()
 
-    def wall_distance(self, points):
-        """Exact within :attr:`band` of the wall; elsewhere ``+band`` inside and ``-band``
-        outside, with a zero normal."""
+    def near_wall_distance(self, points):
+        """Exact within :attr:`band` of the wall; ``+band`` and a zero normal elsewhere
+        (points known to be inside: no ray test)."""
         p = np.ascontiguousarray(np.atleast_2d(np.asarray(points, float)))
         dist = np.empty(p.shape[0])
         normal = np.empty_like(p)
         _mesh_distance(p, *self._tables, self._band, dist, normal)
+        return dist, normal
+
+    def wall_distance(self, points):
+        """Exact within :attr:`band` of the wall; elsewhere ``+band`` inside and ``-band``
+        outside, with a zero normal."""
+        p = np.ascontiguousarray(np.atleast_2d(np.asarray(points, float)))
+        dist, normal = self.near_wall_distance(p)
         far = normal[:, 0] == 0.0
         far &= normal[:, 1] == 0.0
         far &= normal[:, 2] == 0.0

@@ -18,21 +18,26 @@ import numpy as np
 
 @nb.njit(cache=True)
 def _bin(pos, lo, h, dims):
+    """Cell of each particle, the particles sorted by cell (stable counting sort) and the
+    start of each cell in that order."""
     n = pos.shape[0]
     cell = np.empty(n, np.int64)
     for i in range(n):
-        c = np.empty(3, np.int64)
-        for k in range(3):
-            v = int(math.floor((pos[i, k] - lo[k]) / h))
-            c[k] = min(max(v, 0), dims[k] - 1)
-        cell[i] = (c[0] * dims[1] + c[1]) * dims[2] + c[2]
-    order = np.argsort(cell, kind="mergesort")
+        cx = min(max(int(math.floor((pos[i, 0] - lo[0]) / h)), 0), dims[0] - 1)
+        cy = min(max(int(math.floor((pos[i, 1] - lo[1]) / h)), 0), dims[1] - 1)
+        cz = min(max(int(math.floor((pos[i, 2] - lo[2]) / h)), 0), dims[2] - 1)
+        cell[i] = (cx * dims[1] + cy) * dims[2] + cz
     ncell = dims[0] * dims[1] * dims[2]
     start = np.zeros(ncell + 1, np.int64)
     for i in range(n):
         start[cell[i] + 1] += 1
     for c in range(ncell):
         start[c + 1] += start[c]
+    fill = start[:ncell].copy()
+    order = np.empty(n, np.int64)
+    for i in range(n):
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
     return cell, order, start
 
 
@@ -110,10 +115,17 @@ def _to_csr(pa, pb, n):
 def neighbour_list(pos: np.ndarray, radius: np.ndarray, skin: float = 0.0
                    ) -> tuple[np.ndarray, np.ndarray]:
     """CSR neighbour list ``(ptr, nbr)``: pairs closer than ``r_i + r_j + skin`` (m)."""
+    pa, pb = pair_list(pos, radius, skin)
+    return _to_csr(pa, pb, np.asarray(pos).shape[0])
+
+
+def pair_list(pos: np.ndarray, radius: np.ndarray, skin: float = 0.0
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """Each pair closer than ``r_i + r_j + skin`` (m) once, in cell scan order."""
     pos = np.ascontiguousarray(pos, dtype=float)
     radius = np.ascontiguousarray(radius, dtype=float)
     if pos.shape[0] == 0:
-        return np.zeros(1, np.int64), np.zeros(0, np.int64)
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
     h = 2.0 * float(radius.max()) + float(skin)
     lo = pos.min(axis=0) - 1e-12
     span = pos.max(axis=0) - lo
@@ -129,7 +141,7 @@ def neighbour_list(pos: np.ndarray, radius: np.ndarray, skin: float = 0.0
         pb = np.empty(cap, np.int64)
         m = _pairs(pos, radius, float(skin), order, start, dims, pa, pb)
         if m <= cap:
-            return _to_csr(pa[:m], pb[:m], pos.shape[0])
+            return pa[:m], pb[:m]
         cap = m
 
 

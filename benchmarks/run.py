@@ -1,0 +1,399 @@
+"""Benchmark suite: ``python -m benchmarks.run [--quick] [--only a,b]``.
+
+Writes ``benchmarks/results.json`` and ``benchmarks/results.md``. Every speed-up is the old
+and the new code timed side by side in this process; each figure is the best of several
+repeats, with wall time and process CPU time (on a shared machine the CPU time is the
+cost of the work, the wall time includes waiting for a core; ``..._if_cores_idle`` is
+threads x bonds / CPU seconds, the throughput the same work would give with every thread
+on its own idle core: a projection, not a measurement). Sections:
+
+kernel     bond-steps/s of the TBBM kernels (old vs new, 1 and 2 threads, particle order)
+contacts   contact-steps/s of Hertz-Mindlin on a packed bed (search included)
+scaling    cost of a whole step against particle count (1,000 to 100,000)
+skip       what not running a contact search saves on a bonded structure
+accuracy   run time against error for the cantilever (dt factor, particles,
+           formulation) and TBBM against the legacy EDEM bond
+stability  time-step factor at which each reference scene goes unstable
+energy     energy balance of damped and undamped runs
+compress   the compression scene (issue 4): ms per step, peak memory, extrapolation
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+import dem
+from benchmarks.scenes import RADIUS, bonded_specimen, fcc_cylinder
+
+HERE = Path(__file__).parent
+
+
+def load() -> list[float]:
+    return [round(x, 2) for x in os.getloadavg()]
+
+
+def best(fn, reps: int = 7) -> tuple[float, float]:
+    """Best wall and best CPU seconds of ``fn()`` over ``reps`` calls (one warm-up)."""
+    fn()
+    w, c = [], []
+    for _ in range(reps):
+        t, p = time.perf_counter(), time.process_time()
+        fn()
+        w.append(time.perf_counter() - t)
+        c.append(time.process_time() - p)
+    return min(w), min(c)
+
+
+# ----------------------------------------------------------------------------- kernel
+def bench_kernel(quick: bool) -> dict:
+    from benchmarks.baseline_kernels import corot_parallel_v0, corot_serial_v0
+    from dem.contacts import timoshenko as T
+
+    rows = []
+    n = 20000
+    for order in ("lattice", "shuffled"):
+        sim, law = bonded_specimen(n, order=order)
+        st = sim.state
+        args = (law.i, law.j, st.pos, st.quat, law.L0, law.k, law.geom, law.strength,
+                law.tau_factor, law.qea, law.qeb, law.bowing, law.intact, law.mode,
+                law.break_step, 0, law.floc, law.out)
+        kernels = [("co-rotational, before", corot_serial_v0, corot_parallel_v0, ()),
+                   ("co-rotational, now", T._corot_serial, T._corot_parallel, (law._redo,))]
+        for threads in (1, 2):
+            numba.set_num_threads(threads)
+            for name, ser, par, extra in kernels:
+                k = ser if threads == 1 else par
+                w, c = best(lambda k=k, a=args, e=extra: k(*a, *e), 5 if quick else 11)
+                rows.append({"kernel": name, "order": order, "threads": threads,
+                             "bonds": law.n_bonds, "ns_per_bond_wall": 1e9 * w / law.n_bonds,
+                             "ns_per_bond_cpu": 1e9 * c / law.n_bonds,
+                             "Mbond_steps_per_s_wall": law.n_bonds / w / 1e6,
+                             "Mbond_steps_per_s_if_cores_idle": threads * law.n_bonds / c / 1e6})
+        # incremental (now) and the gather
+        sim_i, law_i = bonded_specimen(n, order=order, formulation="incremental")
+        for threads in (1, 2):
+            numba.set_num_threads(threads)
+            w, c = best(lambda li=law_i, si=sim_i: li.compute(si.state, 1e-8, 1, 0.0),
+                        5 if quick else 11)
+            rows.append({"kernel": "incremental, now", "order": order, "threads": threads,
+                         "bonds": law_i.n_bonds, "ns_per_bond_wall": 1e9 * w / law_i.n_bonds,
+                         "ns_per_bond_cpu": 1e9 * c / law_i.n_bonds,
+                         "Mbond_steps_per_s_wall": law_i.n_bonds / w / 1e6,
+                         "Mbond_steps_per_s_if_cores_idle": threads * law_i.n_bonds / c / 1e6})
+        stage = sim.pipeline.stages[1]
+        numba.set_num_threads(1)
+        w, c = best(lambda stage=stage, law=law, st=st: dem.gather.gather(
+            stage.ptr, stage.ent, law.out, st.force, st.torque, False))
+        rows.append({"kernel": "gather (CSR)", "order": order, "threads": 1,
+                     "bonds": law.n_bonds, "ns_per_bond_wall": 1e9 * w / law.n_bonds,
+                     "ns_per_bond_cpu": 1e9 * c / law.n_bonds})
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    return {"rows": rows}
+
+
+# ----------------------------------------------------------------------------- contacts
+def packed_bed(n: int):
+    pos, _, _ = fcc_cylinder(n, jitter=0.02, seed=3)
+    pos = pos * 0.995  # every neighbour pair overlaps a little
+    st = dem.ParticleState(pos, radius=RADIUS, density=2500.0)
+    sim = dem.Simulation(st, dt=2e-8)
+    law = sim.add_contact_law(dem.contacts.HertzMindlin(E=30e9, nu=0.2, restitution=0.5,
+                                                         friction=0.5))
+    st.vel[:] = 1e-3 * np.random.default_rng(0).standard_normal(st.vel.shape)
+    return sim, law
+
+
+def bench_contacts(quick: bool) -> dict:
+    rows = []
+    for n in ((5000,) if quick else (5000, 20000)):
+        sim, law = packed_bed(n)
+        sim.run(5)
+        for threads in (1, 2):
+            numba.set_num_threads(threads)
+            steps = 20
+            w, c = best(lambda sim=sim, steps=steps: sim.run(steps), 3)
+            nc = law.n_contacts if isinstance(law.n_contacts, int) else law.n_contacts()
+            rows.append({"particles": sim.state.n, "contacts": nc, "threads": threads,
+                         "ms_per_step_wall": 1e3 * w / steps, "ms_per_step_cpu": 1e3 * c / steps,
+                         "Mcontact_steps_per_s_wall": nc * steps / w / 1e6,
+                         "rebuilds": getattr(getattr(law, "_engine", None), "n_rebuilds", None)})
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    return {"rows": rows}
+
+
+# ----------------------------------------------------------------------------- scaling
+def bench_scaling(quick: bool) -> dict:
+    rows = []
+    sizes = (1000, 3000, 10000, 30000) if quick else (1000, 3000, 10000, 30000, 100000)
+    for n in sizes:
+        sim, law = bonded_specimen(n)
+        sim.dt = 1e-8
+        sim.run(3)
+        steps = max(5, int(2e6 // max(law.n_bonds, 1)))
+        w, c = best(lambda sim=sim, steps=steps: sim.run(steps), 3)
+        rows.append({"particles": sim.state.n, "bonds": law.n_bonds, "steps": steps,
+                     "us_per_step_wall": 1e6 * w / steps, "us_per_step_cpu": 1e6 * c / steps,
+                     "ns_per_bond_step_cpu": 1e9 * c / steps / law.n_bonds})
+    p = np.array([r["particles"] for r in rows], float)
+    t = np.array([r["us_per_step_cpu"] for r in rows])
+    big = p >= 3000  # below that the fixed Python cost per step dominates
+    slope = float(np.polyfit(np.log(p[big]), np.log(t[big]), 1)[0])
+    return {"rows": rows, "loglog_slope_cpu_above_3000": slope}
+
+
+# ----------------------------------------------------------------------------- skip
+def bench_skip(quick: bool) -> dict:
+    out = {}
+    for with_contacts in (False, True):
+        sim, law = bonded_specimen(10000)
+        if with_contacts:
+            sim.add_contact_law(dem.contacts.HertzMindlin(E=30e9, nu=0.2, restitution=0.5,
+                                                          friction=0.5))
+        sim.dt = 1e-8
+        sim.run(3)
+        w, c = best(lambda sim=sim: sim.run(50), 3)
+        out["with contact search" if with_contacts else "bonds only"] = {
+            "stages": sim.describe(), "ms_per_step_wall": 1e3 * w / 50,
+            "ms_per_step_cpu": 1e3 * c / 50}
+    a, b = out["bonds only"], out["with contact search"]
+    out["saving_fraction_cpu"] = 1 - a["ms_per_step_cpu"] / b["ms_per_step_cpu"]
+    return out
+
+
+# ----------------------------------------------------------------------------- accuracy
+def bench_accuracy(quick: bool) -> dict:
+    from dem.verification import beams
+
+    P = 1e3  # small load: linear theory is the reference
+    d_lin, _ = beams.case_c_theory(P)
+    rows = []
+    counts = (2, 3, 5) if quick else (2, 3, 5, 9)
+    for form in ("corotational", "incremental"):
+        for n in counts:
+            for f in (0.3, 0.8):
+                sim, tip = beams.cantilever(n, form, P=P)
+                sim.dt_safety = f
+                t = time.perf_counter()
+                steps = sim.run_until_static(1e-10)
+                wall = time.perf_counter() - t
+                d = sim.displacements[tip, 1]
+                rows.append({"case": "C cantilever", "bond": f"TBBM {form}", "particles": n,
+                             "dt_factor": f, "steps": steps, "wall_s": wall,
+                             "rel_error": abs(d / d_lin - 1)})
+    # legacy EDEM bond on the same cantilever
+    E, nu, rb = beams.STEEL["E"], beams.STEEL["nu"], beams.C_RB
+    for n in counts:
+        s = dem.structures.line(n, beams.C_L)
+        sim = dem.Simulation(dem.ParticleState(s.positions, radius=rb, density=7850.0),
+                             damping=0.2, dt_safety=0.8)
+        L = beams.C_L / (n - 1)
+        sim.add_bonds(*s.bonds["line"], dem.contacts.edem_bond.EdemBond.from_modulus(
+            E, nu, L, radius=rb))
+        sim.fix(s.nodes["start"], "all")
+        sim.fix(np.arange(n), "z rx ry")
+        sim.add_load(s.nodes["end"], force=(0.0, P, 0.0))
+        t = time.perf_counter()
+        try:
+            steps = sim.run_until_static(1e-10, max_steps=2_000_000)
+            err = abs(sim.displacements[n - 1, 1] / d_lin - 1)
+        except dem.DemError as exc:
+            steps, err = -1, float("nan")
+            print("EDEM:", exc)
+        rows.append({"case": "C cantilever", "bond": "legacy EDEM", "particles": n,
+                     "dt_factor": 0.8, "steps": steps, "wall_s": time.perf_counter() - t,
+                     "rel_error": err})
+    return {"rows": rows, "reference": "linear Timoshenko theory, tip load 1 kN"}
+
+
+# ----------------------------------------------------------------------------- stability
+def _scenes():
+    from dem.verification import beams, portal, ring
+
+    yield "C cantilever, 9 p.", lambda: beams.cantilever(9, "corotational", P=1e5)[0]
+    yield "B simply supported, 17 p.", lambda: beams.simply_supported(17)[0]
+    yield "D portal frame", lambda: portal.frame(1.0)[0]
+    yield "F pinched ring", lambda: ring.pinched(1.0)[0]
+
+    def specimen():
+        sim, _ = bonded_specimen(3000, damping=0.0)
+        z = sim.state.pos[:, 2]
+        top, bot = np.flatnonzero(z > z.max() - 2.5 * RADIUS), np.flatnonzero(
+            z < z.min() + 2.5 * RADIUS)
+        sim.fix(bot, "all")
+        sim.prescribe(top, "all", (0, 0, -0.05, 0, 0, 0))
+        return sim
+    yield "fcc specimen, 3000 p., platen", specimen
+
+
+def bench_stability(quick: bool) -> dict:
+    rows = []
+    factors = (0.8, 0.9, 1.0, 1.1, 1.2, 1.4, 1.7, 2.0, 2.5, 3.0)
+    for name, make in _scenes():
+        sim0 = make()
+        est = sim0.time_step_estimate()
+        res = {}
+        for f in factors:
+            sim = make()
+            sim.allow_unstable_dt = True
+            sim.dt = f * est.critical
+            try:
+                sim.run(2000 if quick else 5000)
+                u = float(np.max(np.abs(sim.displacements)))
+                stable = bool(np.isfinite(u) and u < 1.0)
+            except dem.InstabilityError:
+                stable = False
+            res[f] = stable
+        first_bad = next((f for f in factors if not res[f]), None)
+        last_ok = max((f for f in factors if res[f]), default=None)
+        rows.append({"scene": name, "critical_estimate_s": est.critical,
+                     "governing": est.governing, "auto_dt_factor": sim0.dt_safety,
+                     "stable_up_to": last_ok, "unstable_from": first_bad,
+                     "margin": (last_ok / sim0.dt_safety) if last_ok else None})
+    return {"rows": rows, "factors": factors}
+
+
+# ----------------------------------------------------------------------------- energy
+def bench_energy(quick: bool) -> dict:
+    from dem.energy import EnergyBalance
+    from dem.verification import beams
+
+    rows = []
+    for form in ("corotational", "incremental"):
+        for damping in (0.0, 0.2):
+            sim, _ = beams.cantilever(5, form, P=1e4, ramp_time=2e-3, damping=damping)
+            eb = EnergyBalance(sim)
+            sim.run(until=5e-3)
+            rows.append({"scene": f"C cantilever 5 p. {form}", "damping": damping,
+                         **eb.summary()})
+    sim, _ = bonded_specimen(3000, damping=0.1)
+    z = sim.state.pos[:, 2]
+    sim.fix(np.flatnonzero(z < z.min() + 2.5 * RADIUS), "all")
+    sim.prescribe(np.flatnonzero(z > z.max() - 2.5 * RADIUS), "all", (0, 0, -0.05, 0, 0, 0))
+    sim.state.quat[:] = (1, 0, 0, 0)
+    sim.state.omega[:] = 0
+    for law in sim.bond_laws:
+        law.setup(sim.state)
+    sim.state.pos0 = sim.state.pos.copy()
+    eb = EnergyBalance(sim)
+    sim.run(2000 if quick else 10000)
+    rows.append({"scene": "fcc specimen 3000 p., platen compression", "damping": 0.1,
+                 **eb.summary()})
+    return {"rows": rows}
+
+
+# ----------------------------------------------------------------------------- compress
+def bench_compress(quick: bool) -> dict:
+    steps = 200 if quick else 1000
+    code = f"""
+import json, resource, time
+from dem.lab.reference import default_cache
+from dem.lab.specimens import small_cylinder
+from dem.lab.parameters import BondedMaterial
+from dem.lab.compression import CompressionTest
+from dem.lab.stopping import StopCriteria
+t0 = time.perf_counter()
+spec = small_cylinder(seed=1, cache=default_cache(), verbose=False)
+t1 = time.perf_counter()
+test = CompressionTest(spec, BondedMaterial.reference(dt=2e-7))
+res = test.run(StopCriteria(post_peak=None, max_strain=1.0, max_steps={steps}))
+t2 = time.perf_counter()
+print(json.dumps({{"particles": spec.n, "packing_s": t1 - t0, "steps": {steps},
+  "run_s": t2 - t1, "describe": test.describe(),
+  "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}}))
+"""
+    try:
+        p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           timeout=900, cwd=HERE.parent)
+        line = [x for x in p.stdout.splitlines() if x.startswith("{")]
+        if not line:
+            return {"skipped": "compression run failed: " + p.stderr[-800:]}
+        r = json.loads(line[-1])
+    except subprocess.TimeoutExpired:
+        return {"skipped": "compression run took over 15 minutes"}
+    r["ms_per_step"] = 1e3 * r["run_s"] / r["steps"]
+    # EXTRAPOLATED, not measured: cost linear in particles, 25,000 steps to strain 0.0025
+    r["extrapolated_reference_cylinder_s"] = r["ms_per_step"] / 1e3 * 20500 / r["particles"] * 25000
+    return r
+
+
+SECTIONS = {"kernel": bench_kernel, "contacts": bench_contacts, "scaling": bench_scaling,
+            "skip": bench_skip, "accuracy": bench_accuracy, "stability": bench_stability,
+            "energy": bench_energy, "compress": bench_compress}
+
+
+# ----------------------------------------------------------------------------- report
+def _table(rows: list[dict], cols: list[str] | None = None) -> str:
+    if not rows:
+        return "(none)\n"
+    cols = cols or list(rows[0])
+
+    def fmt(v):
+        if isinstance(v, float):
+            return f"{v:.4g}"
+        if isinstance(v, list):
+            return "; ".join(map(str, v))
+        return str(v)
+    out = "| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n"
+    for r in rows:
+        out += "| " + " | ".join(fmt(r.get(c, "")) for c in cols) + " |\n"
+    return out
+
+
+def markdown(res: dict) -> str:
+    md = ["# Benchmark results\n", f"Machine: {res['machine']}\n"]
+    for name, sec in res["sections"].items():
+        md.append(f"\n## {name}\n\nload average before/after: {sec['load_before']} / "
+                  f"{sec['load_after']}; {sec['seconds']:.0f} s\n")
+        data = sec["result"]
+        for k, v in data.items():
+            if k == "rows":
+                md.append(_table(v))
+            elif isinstance(v, dict):
+                md.append(f"\n**{k}**\n\n" + _table([v]))
+            else:
+                md.append(f"\n{k}: {v}\n")
+    return "\n".join(md)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="dem benchmark suite")
+    ap.add_argument("--quick", action="store_true", help="smaller sizes and fewer repeats")
+    ap.add_argument("--only", default="", help="comma-separated sections")
+    ap.add_argument("--out", default=str(HERE), help="folder for results.json and .md")
+    a = ap.parse_args(argv)
+    chosen = [s for s in a.only.split(",") if s] or list(SECTIONS)
+    res = {"machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+                      f"numba {numba.__version__}, numpy {np.__version__}, "
+                      f"{numba.config.NUMBA_NUM_THREADS} numba threads",
+           "quick": a.quick, "sections": {}}
+    out = Path(a.out)
+    path = out / "results.json"
+    if path.exists():  # keep sections not rerun
+        try:
+            res["sections"] = json.loads(path.read_text())["sections"]
+        except (ValueError, KeyError):
+            pass
+    for name in chosen:
+        print(f"== {name}", flush=True)
+        lb, t = load(), time.perf_counter()
+        r = SECTIONS[name](a.quick)
+        res["sections"][name] = {"result": r, "load_before": lb, "load_after": load(),
+                                 "seconds": time.perf_counter() - t}
+        print(json.dumps(r, default=str)[:1500], flush=True)
+        path.write_text(json.dumps(res, indent=1, default=str))
+        (out / "results.md").write_text(markdown(res))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

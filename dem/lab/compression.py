@@ -143,10 +143,10 @@ class CompressionTest:
         self.plate_speed = v
         self.bottom = MeshWall.box((width[0], width[1], thick),
                                    center=(centre[0], centre[1], z_bot - thick / 2),
-                                   velocity=(0.0, 0.0, v), material=PLATE, name="bottom plate")
+                                   velocity=(0.0, 0.0, v), material=PLATE, name="bottom_plate")
         self.top = MeshWall.box((width[0], width[1], thick),
                                 center=(centre[0], centre[1], z_top + thick / 2),
-                                velocity=(0.0, 0.0, -v), material=PLATE, name="top plate")
+                                velocity=(0.0, 0.0, -v), material=PLATE, name="top_plate")
         self.contacts = HertzMindlin(material_table(mat), walls=[self.bottom, self.top])
         sim.add_contact_law(self.contacts)
         self.bonds = create_bonds(sim, bond_law(mat), mat.eta)

@@ -68,7 +68,10 @@ def bench_kernel(quick: bool) -> dict:
                 law.tau_factor, law.qea, law.qeb, law.bowing, law.intact, law.mode,
                 law.break_step, 0, law.floc, law.out)
         kernels = [("co-rotational, before", corot_serial_v0, corot_parallel_v0, ()),
-                   ("co-rotational, now", T._corot_serial, T._corot_parallel, (law._redo,))]
+                   ("co-rotational, now", T._corot_serial, T._corot_parallel,
+                    (law._redo, True)),
+                   ("co-rotational, now, no floc", T._corot_serial, T._corot_parallel,
+                    (law._redo, False))]
         for threads in (1, 2):
             numba.set_num_threads(threads)
             for name, ser, par, extra in kernels:

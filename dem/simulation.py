@@ -9,6 +9,7 @@ import numpy as np
 
 from .breakage import BreakageLog, particle_damage
 from .errors import InputError, InstabilityError, NotStaticError
+from .fused import MIN_CHUNK, fused_runner, steps_to_next_operation
 from .integrator import leapfrog_parallel, leapfrog_serial, nonfinite_particles
 from .loads import PointLoad
 from .pipeline import BondForces, Gravity, Pipeline, PointLoads, ResetLoads, Stage
@@ -67,6 +68,8 @@ class Simulation:
         self.time = 0.0
         self.max_speed = 0.0
         self._pipeline: Pipeline | None = None
+        #: run small bonded structures through one compiled loop (same results, bit for bit)
+        self.fuse_small_structures = True
         self._dt_estimate: TimeStepEstimate | None = None
 
     # ------------------------------------------------------------------ building
@@ -245,6 +248,11 @@ class Simulation:
         ops = self.operations
         for rec in self.recorders:
             rec.begin(self)
+        if self.fuse_small_structures and self._uniform_time() and all(
+                every >= MIN_CHUNK for every, _ in ops):
+            fused = fused_runner(self, stages)
+            if fused is not None:
+                return self._advance_fused(fused, steps, static)
         below = 0
         if static is not None:
             tol2 = static[0] ** 2
@@ -269,6 +277,28 @@ class Simulation:
                         return k + 1
                 else:
                     below = 0
+        return steps
+
+    def _advance_fused(self, fused, steps: int, static) -> int:
+        """:meth:`_advance` through one compiled loop (see :mod:`dem.fused`), returning to
+        Python only when an operation is due, the run ends or it goes unstable."""
+        k = 0
+        below = 0
+        ops = self.operations
+        while k < steps:
+            n = steps_to_next_operation(ops, self.step_count, steps - k)
+            taken, vmax2, bad, below, done = fused.run(n, k, static, below)
+            k += taken
+            self.step_count += taken
+            self.time = self.step_count * self.dt
+            self.max_speed = math.sqrt(vmax2)
+            if bad:
+                self._raise_unstable()
+            for every, func in ops:
+                if self.step_count % every == 0:
+                    func(self)
+            if done:
+                return k
         return steps
 
     def _uniform_time(self) -> bool:

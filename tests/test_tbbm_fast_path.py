@@ -63,3 +63,20 @@ def test_breaking_bond_goes_through_the_general_path():
     n = law.compute(st, 1e-6, 7, 0.0)
     assert n >= 1 and not law.intact[3] and law.break_step[3] == 7
     assert np.all(law.out[3] == 0.0) and np.all(law.floc[3] == 0.0)
+
+
+def test_local_forces_on_demand_match_stored():
+    outs = []
+    for store in (True, False):
+        st, _ = _chain()
+        law = dem.TimoshenkoBond(E=70e9, nu=0.3, radius=0.003, breakable=False,
+                                 store_local_forces=store)
+        law.bind(st, np.arange(st.n - 1), np.arange(1, st.n))
+        rng = np.random.default_rng(5)
+        st.quat[:] = rotvec_to_quat(0.2 * rng.standard_normal((st.n, 3)))
+        law.compute(st, 1e-6, 0, 0.0)
+        outs.append((law.out.copy(), law.local_forces().copy(), law.stresses()))
+    np.testing.assert_array_equal(outs[0][0], outs[1][0])
+    scale = np.abs(outs[0][1]).max()
+    np.testing.assert_allclose(outs[0][1], outs[1][1], rtol=0, atol=1e-14 * scale)
+    np.testing.assert_allclose(outs[0][2], outs[1][2], rtol=1e-12)

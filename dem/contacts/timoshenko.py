@@ -20,6 +20,7 @@ scalars per bond computed once at creation. Two formulations:
 from __future__ import annotations
 
 import math
+import weakref
 
 import numba as nb
 import numpy as np
@@ -264,7 +265,7 @@ def _corot_loads(b, tha, thb, l, L0, k, geom, strength, tau_factor, bowing):
 
 
 @nb.njit(cache=True, inline="always")
-def _store_corot(b, live, rr, f, floc, out):
+def _store_corot(b, live, rr, f, floc, out, keep_floc):
     """Write local forces ``floc[b]`` and global restoring loads ``out[b]`` (zeros when
     not ``live``). ``-F_b`` turned global is ``+(-F_a)`` turned global: rotation is linear
     and negation exact, so one rotation serves both ends."""
@@ -276,8 +277,10 @@ def _store_corot(b, live, rr, f, floc, out):
     glb = (-fa[0], -fa[1], -fa[2], -ma[0], -ma[1], -ma[2],
            fa[0], fa[1], fa[2], -mb[0], -mb[1], -mb[2])
     for m in range(12):
-        floc[b, m] = loc[m] if live else 0.0
         out[b, m] = glb[m] if live else 0.0
+    if keep_floc:
+        for m in range(12):
+            floc[b, m] = loc[m] if live else 0.0
 
 
 _BLOCK = 32  # bonds per block of the fast pass
@@ -285,14 +288,15 @@ _CHUNK = 32 * _BLOCK  # bonds per parallel work item
 
 
 def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
-                       bowing, intact, modes, break_step, step, floc, out, redo):
+                       bowing, intact, modes, break_step, step, floc, out, redo, keep_floc):
     """A fast pass over blocks of bonds, then the general path for the bonds it flagged in
     ``redo`` (antiparallel frame map, relative rotation above 0.089 rad, strength reached).
 
     The fast pass splits each block in two short loops (frames, then forces) through a
     small scratch array: one bond is a long chain of dependent square roots and divisions,
     and short loops let the processor overlap many bonds' chains. Both passes share the
-    arithmetic, so the results do not depend on which pass computed a bond.
+    arithmetic, so the results do not depend on which pass computed a bond. Without
+    ``keep_floc`` the local forces are not stored (a broken bond's row is still zeroed).
     """
     nbond = bi.shape[0]
     nchunk = (nbond + _CHUNK - 1) // _CHUNK
@@ -342,7 +346,7 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
                 ok = ok & (t[12] > 0.0) & (t[7] < _SERIES_T2)
                 live = intact[b] & ok
                 redo[b] = intact[b] & (not ok)
-                _store_corot(b, live, rr, f, floc, out)
+                _store_corot(b, live, rr, f, floc, out, keep_floc)
     nbroken = 0
     for b in nb.prange(nbond):
         if redo[b]:
@@ -359,7 +363,7 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
             if mode:
                 nbroken += _break(b, mode, intact, modes, break_step, step, out, floc)
             else:
-                _store_corot(b, True, rr, f, floc, out)
+                _store_corot(b, True, rr, f, floc, out, keep_floc)
     return nbroken
 
 
@@ -423,12 +427,32 @@ def _incremental_impl(bi, bj, pos, omega, dt, L0, k, geom, strength, tau_factor,
     return nbroken
 
 
+@nb.njit(cache=True, error_model="numpy")
+def _corot_local_forces(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb, bowing,
+                        intact, floc):
+    """Local end forces of every intact co-rotational bond (general path), zero if broken."""
+    for b in range(bi.shape[0]):
+        if not intact[b]:
+            floc[b, :] = 0.0
+            continue
+        _, rr, ta, tb, l = _corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
+        _, f = _corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor, bowing, True)
+        nax, vy, vz, tor, may, maz, mby, mbz = f
+        loc = (-nax, vy, vz, tor, may, maz, nax, -vy, -vz, -tor, mby, mbz)
+        for m in range(12):
+            floc[b, m] = loc[m]
+
+
 # error_model="numpy": a float division by zero gives inf/nan (caught by the integrator's
 # non-finite check) instead of a Python exception test on every division
 _corot_serial = nb.njit(cache=True, error_model="numpy")(_corotational_impl)
 _corot_parallel = nb.njit(cache=True, parallel=True, error_model="numpy")(_corotational_impl)
 _incr_serial = nb.njit(cache=True)(_incremental_impl)
 _incr_parallel = nb.njit(cache=True, parallel=True)(_incremental_impl)
+
+#: the state each law without stored local forces last computed on (kept outside the law so
+#: that snapshots, which walk a law's attributes, see only its arrays)
+_LAST_STATE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 #: bonds above which the parallel kernels are used (thread start-up dominates below)
 PARALLEL_THRESHOLD = 4096
@@ -546,6 +570,11 @@ class TimoshenkoBond(BondedLaw):
         shape rather than the chord, so the axial force acts on the bowed beam
         (the beam-column effect). It changes nothing to first order, and makes
         even a single bond follow the elastica to second order in the rotations.
+    store_local_forces
+        Co-rotational only: False skips writing the local end forces ``floc`` every step
+        (about 15 % of the kernel's time); :meth:`local_forces` and :meth:`stresses` then
+        compute them from the current configuration when asked (a total formulation has
+        no force history). The incremental formulation always stores them (its history).
     """
 
     name = "timoshenko"
@@ -553,7 +582,8 @@ class TimoshenkoBond(BondedLaw):
     def __init__(self, E, nu, *, radius_multiplier=1.0, radius=None, shear_factor=10.0 / 9.0,
                  strength=(np.inf, np.inf, np.inf), cov=(0.0, 0.0, 0.0), seed: int | None = 0,
                  formulation: str = "corotational", shear_stress: str = "uniform",
-                 breakable: bool = True, bowing: bool = True):
+                 breakable: bool = True, bowing: bool = True,
+                 store_local_forces: bool = True):
         self.E = check_positive("E (bond Young's modulus)", E)
         self.nu = check_range("nu (bond Poisson's ratio)", nu, -1.0, 0.5,
                               low_inclusive=False, high_inclusive=False)
@@ -571,6 +601,7 @@ class TimoshenkoBond(BondedLaw):
         self.seed = seed
         self.breakable = breakable
         self.bowing = bool(bowing)
+        self.store_local_forces = bool(store_local_forces) or formulation == "incremental"
         draw_strengths(1, self.strength_mean, self.cov, seed)  # validate now
 
     # ------------------------------------------------------------------ setup
@@ -607,13 +638,16 @@ class TimoshenkoBond(BondedLaw):
 
     # ------------------------------------------------------------------ step
     def compute(self, state, dt: float, step: int, time: float) -> int:
+        if not self.store_local_forces:
+            _LAST_STATE[self] = state  # for local_forces() on demand
         par = self.n_bonds >= PARALLEL_THRESHOLD
         if self.formulation == "corotational":
             kern = _corot_parallel if par else _corot_serial
             nbroken = kern(self.i, self.j, state.pos, state.quat, self.L0, self.k, self.geom,
                            self.strength, self.tau_factor, self.qea, self.qeb, self.bowing,
                            self.intact,
-                           self.mode, self.break_step, step, self.floc, self.out, self._redo)
+                           self.mode, self.break_step, step, self.floc, self.out, self._redo,
+                           self.store_local_forces)
         else:
             kern = _incr_parallel if par else _incr_serial
             nbroken = kern(self.i, self.j, state.pos, state.omega, dt, self.L0,
@@ -626,12 +660,20 @@ class TimoshenkoBond(BondedLaw):
 
     # ------------------------------------------------------------------ queries
     def local_forces(self) -> np.ndarray:
-        """End forces in the local frames, (n_bonds, 12): F_a, M_a, F_b, M_b (N, N m)."""
+        """End forces in the local frames, (n_bonds, 12): F_a, M_a, F_b, M_b (N, N m).
+
+        With ``store_local_forces=False`` (co-rotational) they are computed now, from the
+        current configuration, into ``floc``."""
+        st = _LAST_STATE.get(self)
+        if not self.store_local_forces and st is not None:
+            _corot_local_forces(self.i, self.j, st.pos, st.quat, self.L0, self.k, self.geom,
+                                self.strength, self.tau_factor, self.qea, self.qeb,
+                                self.bowing, self.intact, self.floc)
         return self.floc
 
     def stresses(self) -> np.ndarray:
         """Peak tensile, peak compressive and shear stress per bond (Pa), (n_bonds, 3)."""
-        f = self.floc
+        f = self.local_forces()
         area, inertia, polar, rb = self.geom.T
         sN = f[:, 6] / area
         sMa = rb * np.hypot(f[:, 4], f[:, 5]) / inertia

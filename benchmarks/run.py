@@ -8,6 +8,7 @@ threads x bonds / CPU seconds, the throughput the same work would give with ever
 on its own idle core: a projection, not a measurement). Sections:
 
 kernel     bond-steps/s of the TBBM kernels (old vs new, 1 and 2 threads, particle order)
+small      per-step cost of tiny structures: stage loop against the fused loop
 contacts   contact-steps/s of Hertz-Mindlin on a packed bed (search included)
 scaling    cost of a whole step against particle count (1,000 to 100,000)
 skip       what not running a contact search saves on a bonded structure
@@ -124,12 +125,16 @@ def bench_contacts(quick: bool) -> dict:
         for threads in (1, 2):
             numba.set_num_threads(threads)
             steps = 20
-            w, c = best(lambda sim=sim, steps=steps: sim.run(steps), 3)
+            eng = getattr(law, "_engine", None)
+            r0 = getattr(eng, "n_rebuilds", 0)
+            w, c = best(lambda sim=sim, steps=steps: sim.run(steps), 5)
             nc = law.n_contacts if isinstance(law.n_contacts, int) else law.n_contacts()
             rows.append({"particles": sim.state.n, "contacts": nc, "threads": threads,
                          "ms_per_step_wall": 1e3 * w / steps, "ms_per_step_cpu": 1e3 * c / steps,
                          "Mcontact_steps_per_s_wall": nc * steps / w / 1e6,
-                         "rebuilds": getattr(getattr(law, "_engine", None), "n_rebuilds", None)})
+                         "Mcontact_steps_per_s_cpu": nc * steps / c / 1e6,
+                         "rebuilds_in_timing": getattr(eng, "n_rebuilds", 0) - r0,
+                         "timed_steps": 6 * steps})
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     return {"rows": rows}
 
@@ -171,6 +176,30 @@ def bench_skip(quick: bool) -> dict:
     a, b = out["bonds only"], out["with contact search"]
     out["saving_fraction_cpu"] = 1 - a["ms_per_step_cpu"] / b["ms_per_step_cpu"]
     return out
+
+
+# ----------------------------------------------------------------------------- small
+def bench_small(quick: bool) -> dict:
+    """Per-step cost of tiny structures, stage loop against the fused loop (same process)."""
+    from dem.verification import beams, portal, ring
+
+    scenes = {"C cantilever 5 p.": lambda: beams.cantilever(5, "corotational", P=1e5)[0],
+              "B beam 17 p.": lambda: beams.simply_supported(17)[0],
+              "D portal": lambda: portal.frame(1.0)[0],
+              "F ring": lambda: ring.pinched(1.0)[0]}
+    rows = []
+    for name, make in scenes.items():
+        row = {"scene": name}
+        for fuse in (False, True):
+            sim = make()
+            sim.fuse_small_structures = fuse
+            steps = 3000 if quick else 20000
+            w, c = best(lambda sim=sim, steps=steps: sim.run(steps), 3)
+            row["particles"] = sim.state.n
+            row["us_per_step_" + ("fused" if fuse else "stages")] = 1e6 * c / steps
+        row["speedup"] = row["us_per_step_stages"] / row["us_per_step_fused"]
+        rows.append(row)
+    return {"rows": rows, "note": "CPU time; bit-identical results (tests/test_fused.py)"}
 
 
 # ----------------------------------------------------------------------------- accuracy
@@ -240,7 +269,7 @@ def _scenes():
 
 def bench_stability(quick: bool) -> dict:
     rows = []
-    factors = (0.8, 0.9, 1.0, 1.1, 1.2, 1.4, 1.7, 2.0, 2.5, 3.0)
+    factors = (0.8, 0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.2, 1.4, 1.7, 2.0, 2.5, 3.0)
     for name, make in _scenes():
         sim0 = make()
         est = sim0.time_step_estimate()
@@ -296,40 +325,56 @@ def bench_energy(quick: bool) -> dict:
 
 # ----------------------------------------------------------------------------- compress
 def bench_compress(quick: bool) -> dict:
-    steps = 200 if quick else 1000
-    code = f"""
-import json, resource, time
+    """The compression scene of :mod:`dem.lab` on the 50 x 100 mm specimen, 1 and 2 numba
+    threads, each in a fresh process (peak memory is that process's). The step cost is
+    timed after a warm-up run; the reference-cylinder figure is an extrapolation."""
+    steps = 1000 if quick else 3000
+    code = """
+import json, resource, sys, time
 from dem.lab.reference import default_cache
 from dem.lab.specimens import small_cylinder
 from dem.lab.parameters import BondedMaterial
 from dem.lab.compression import CompressionTest
 from dem.lab.stopping import StopCriteria
-t0 = time.perf_counter()
 spec = small_cylinder(seed=1, cache=default_cache(), verbose=False)
-t1 = time.perf_counter()
 test = CompressionTest(spec, BondedMaterial.reference(dt=2e-7))
-res = test.run(StopCriteria(post_peak=None, max_strain=1.0, max_steps={steps}))
-t2 = time.perf_counter()
-print(json.dumps({{"particles": spec.n, "packing_s": t1 - t0, "steps": {steps},
-  "run_s": t2 - t1, "describe": test.describe(),
-  "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}}))
+test.run(StopCriteria(post_peak=None, max_strain=1.0, max_steps=100), chunk=100)
+t0 = time.perf_counter()
+c0 = time.process_time()
+res = test.run(StopCriteria(post_peak=None, max_strain=1.0, max_steps=int(sys.argv[1])),
+               chunk=500)
+print(json.dumps({"particles": spec.n, "steps": res.info["steps"],
+  "run_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
+  "describe": test.describe(),
+  "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
-    try:
-        p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                           timeout=900, cwd=HERE.parent)
+    out = {"rows": []}
+    for threads in (1, 2):
+        env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
+        try:
+            p = subprocess.run([sys.executable, "-c", code, str(steps)], capture_output=True,
+                               text=True, timeout=1200, cwd=HERE.parent, env=env)
+        except subprocess.TimeoutExpired:
+            out["rows"].append({"threads": threads, "skipped": "over 20 minutes"})
+            continue
         line = [x for x in p.stdout.splitlines() if x.startswith("{")]
         if not line:
-            return {"skipped": "compression run failed: " + p.stderr[-800:]}
+            out["rows"].append({"threads": threads, "skipped": p.stderr[-600:]})
+            continue
         r = json.loads(line[-1])
-    except subprocess.TimeoutExpired:
-        return {"skipped": "compression run took over 15 minutes"}
-    r["ms_per_step"] = 1e3 * r["run_s"] / r["steps"]
-    # EXTRAPOLATED, not measured: cost linear in particles, 25,000 steps to strain 0.0025
-    r["extrapolated_reference_cylinder_s"] = r["ms_per_step"] / 1e3 * 20500 / r["particles"] * 25000
-    return r
+        out["describe"] = r.pop("describe")
+        r["threads"] = threads
+        r["ms_per_step_wall"] = 1e3 * r["run_s"] / r["steps"]
+        r["ms_per_step_cpu"] = 1e3 * r["cpu_s"] / r["steps"]
+        # EXTRAPOLATED, not measured: cost linear in particles, 25,000 steps to 0.0025
+        r["extrapolated_reference_cylinder_s"] = (r["ms_per_step_wall"] / 1e3 * 20500
+                                                  / r["particles"] * 25000)
+        out["rows"].append(r)
+    return out
 
 
-SECTIONS = {"kernel": bench_kernel, "contacts": bench_contacts, "scaling": bench_scaling,
+SECTIONS = {"kernel": bench_kernel, "small": bench_small, "contacts": bench_contacts,
+            "scaling": bench_scaling,
             "skip": bench_skip, "accuracy": bench_accuracy, "stability": bench_stability,
             "energy": bench_energy, "compress": bench_compress}
 
@@ -356,7 +401,8 @@ def markdown(res: dict) -> str:
     md = ["# Benchmark results\n", f"Machine: {res['machine']}\n"]
     for name, sec in res["sections"].items():
         md.append(f"\n## {name}\n\nload average before/after: {sec['load_before']} / "
-                  f"{sec['load_after']}; {sec['seconds']:.0f} s\n")
+                  f"{sec['load_after']}; {sec['seconds']:.0f} s"
+                  f"{' (quick sizes)' if sec.get('quick') else ''}\n")
         data = sec["result"]
         for k, v in data.items():
             if k == "rows":
@@ -378,7 +424,7 @@ def main(argv=None) -> int:
     res = {"machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
                       f"numba {numba.__version__}, numpy {np.__version__}, "
                       f"{numba.config.NUMBA_NUM_THREADS} numba threads",
-           "quick": a.quick, "sections": {}}
+           "sections": {}}
     out = Path(a.out)
     path = out / "results.json"
     if path.exists():  # keep sections not rerun
@@ -391,7 +437,7 @@ def main(argv=None) -> int:
         lb, t = load(), time.perf_counter()
         r = SECTIONS[name](a.quick)
         res["sections"][name] = {"result": r, "load_before": lb, "load_after": load(),
-                                 "seconds": time.perf_counter() - t}
+                                 "seconds": time.perf_counter() - t, "quick": a.quick}
         print(json.dumps(r, default=str)[:1500], flush=True)
         path.write_text(json.dumps(res, indent=1, default=str))
         (out / "results.md").write_text(markdown(res))

@@ -80,8 +80,9 @@ class CompressionResult:
 
     def failure_plane(self) -> tuple[np.ndarray, float]:
         """Unit normal of the plane best fitting the bonds broken after the peak, and its
-        inclination to the horizontal (degrees; 90 = a vertical split). NaN when fewer
-        than 10 bonds broke after the peak."""
+        inclination to the horizontal (degrees; 90 = a vertical split). A rough indicator:
+        the least-squares plane of all post-peak breaks, which a diffuse or conical
+        pattern does not fit well. NaN when fewer than 10 bonds broke after the peak."""
         kp = int(np.argmax(self.stress))
         after = self.breaks["step"] > self.series["step"][kp]
         loc = self.breaks["location"][after]
@@ -124,8 +125,8 @@ class CompressionResult:
         return paths
 
     def plot_damage(self, path: str | Path) -> Path:
-        """Damage in a vertical slab through the axis, turned to face the failure plane
-        (the slab contains the plane's normal, so an inclined plane shows as a line)."""
+        """Damage in a vertical slab through the axis, turned so that the slab contains the
+        normal of :meth:`failure_plane` (an inclined plane then shows edge-on)."""
         pos = self.positions
         c = pos.mean(axis=0)
         normal, angle = self.failure_plane()
@@ -135,8 +136,6 @@ class CompressionResult:
         rel = pos - c
         turned = np.column_stack([cs * rel[:, 0] + sn * rel[:, 1],
                                   -sn * rel[:, 0] + cs * rel[:, 1], rel[:, 2]]) + c
-        title = "damage 1 - B/B0, vertical slice"
-        if np.isfinite(angle):
-            title += f"; failure plane {angle:.0f} deg from horizontal"
+        title = "damage 1 - B/B0, vertical slice through the axis"
         return plot_damage_slice(turned, self.radii, np.nan_to_num(self.damage), path,
                                  normal="y", at=float(c[1]), title=title)

@@ -67,18 +67,26 @@ def test_global_stiffness_is_symmetric_and_has_six_rigid_modes():
     assert np.sum(np.abs(w) < 1e-6 * w.max()) == 6  # 3 translations + 3 rotations
 
 
-def test_strength_draw_is_seeded_capped_and_shared():
-    s = draw_strengths(20000, (500e6, 60e6, 60e6), (0.8, 0.8, 0.8), seed=7)
-    s2 = draw_strengths(20000, (500e6, 60e6, 60e6), (0.8, 0.8, 0.8), seed=7)
-    assert np.array_equal(s, s2)
+@pytest.mark.parametrize("distribution", ["truncated", "capped"])
+def test_strength_draw_is_seeded_bounded_and_shared(distribution):
+    args = (20000, (500e6, 60e6, 60e6), (0.8, 0.8, 0.8), 7, distribution)
+    s = draw_strengths(*args)
+    assert np.array_equal(s, draw_strengths(*args))
+    assert not np.array_equal(s, draw_strengths(20000, *args[1:3], 8, distribution))
     assert s.min() >= 0.0 and s[:, 0].max() <= 1000e6 and s[:, 1].max() <= 120e6
-    assert np.mean(s[:, 0] == 0.0) == pytest.approx(0.106, abs=0.01)  # P(N < -1.25)
-    # one draw shared by all three modes: tensile and shear strengths equal, compressive in step
+    at_zero = np.mean(s[:, 0] == 0.0)
+    if distribution == "capped":
+        assert at_zero == pytest.approx(0.106, abs=0.01)  # P(N < -1.25), clipped to zero
+    else:
+        assert at_zero == 0.0  # truncated: no spike at the bounds
+        # the normal truncated to |N| <= 1.25 has mean 0 and standard deviation 0.6489
+        z = s[:, 1] / 60e6 - 1.0
+        assert np.mean(z / 0.8) == pytest.approx(0.0, abs=0.02)
+        assert np.std(z / 0.8) == pytest.approx(0.6489, rel=0.02)
+    # one draw shared by all three modes: strengths move together
     assert np.array_equal(s[:, 1], s[:, 2])
     inside = (s[:, 1] > 0) & (s[:, 1] < 120e6)
     assert np.allclose(s[inside, 0] / 500e6, s[inside, 1] / 60e6)
-    mid = s[(s[:, 1] > 0) & (s[:, 1] < 120e6), 1]
-    assert np.mean(mid) == pytest.approx(60e6, rel=0.03)
 
 
 @pytest.mark.parametrize("kwargs, message", [

@@ -557,6 +557,9 @@ class TimoshenkoBond(BondedLaw):
         ``inf`` (default) makes the bond unbreakable in that mode.
     cov
         Coefficients of variation ``(cov_C, cov_T, cov_S)`` (>= 0).
+    strength_distribution
+        ``"truncated"`` (default, thesis Section 5.2.6) or ``"capped"`` (clipped);
+        see :mod:`dem.contacts.strengths`.
     seed
         Seed of the strength draw.
     formulation
@@ -583,7 +586,7 @@ class TimoshenkoBond(BondedLaw):
                  strength=(np.inf, np.inf, np.inf), cov=(0.0, 0.0, 0.0), seed: int | None = 0,
                  formulation: str = "corotational", shear_stress: str = "uniform",
                  breakable: bool = True, bowing: bool = True,
-                 store_local_forces: bool = True):
+                 store_local_forces: bool = True, strength_distribution: str = "truncated"):
         self.E = check_positive("E (bond Young's modulus)", E)
         self.nu = check_range("nu (bond Poisson's ratio)", nu, -1.0, 0.5,
                               low_inclusive=False, high_inclusive=False)
@@ -602,7 +605,8 @@ class TimoshenkoBond(BondedLaw):
         self.breakable = breakable
         self.bowing = bool(bowing)
         self.store_local_forces = bool(store_local_forces) or formulation == "incremental"
-        draw_strengths(1, self.strength_mean, self.cov, seed)  # validate now
+        self.strength_distribution = strength_distribution
+        draw_strengths(1, self.strength_mean, self.cov, seed, strength_distribution)  # validate
 
     # ------------------------------------------------------------------ setup
     def setup(self, state) -> None:
@@ -625,7 +629,8 @@ class TimoshenkoBond(BondedLaw):
         area, inertia, polar = section_properties(self.rb)
         self.geom = np.ascontiguousarray(np.column_stack([area, inertia, polar, self.rb]))
         if self.breakable:
-            self.strength = draw_strengths(nb_, self.strength_mean, self.cov, self.seed)
+            self.strength = draw_strengths(nb_, self.strength_mean, self.cov, self.seed,
+                                           self.strength_distribution)
         else:
             self.strength = np.full((nb_, 3), np.inf)
         self.qframe = np.zeros((nb_, 4))

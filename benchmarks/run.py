@@ -320,7 +320,37 @@ def bench_energy(quick: bool) -> dict:
     sim.run(2000 if quick else 10000)
     rows.append({"scene": "fcc specimen 3000 p., platen compression", "damping": 0.1,
                  **eb.summary()})
+    rows += compression_energy()
     return {"rows": rows}
+
+
+def compression_energy(strains=(0.0005, 0.001, 0.0015, 0.002, 0.0025)) -> list[dict]:
+    """Energy balance of the compression scene (dem.lab, 50 x 100 mm specimen, mesh
+    platens, Hertz-Mindlin contacts, breakable TBBM bonds) at a series of strains."""
+    try:
+        from dem.lab.compression import CompressionTest
+        from dem.lab.parameters import BondedMaterial
+        from dem.lab.reference import default_cache
+        from dem.lab.specimens import small_cylinder
+        from dem.lab.stopping import StopCriteria
+    except ImportError as exc:
+        return [{"scene": "compression", "skipped": str(exc)}]
+    from dem.energy import EnergyBalance
+
+    numba.set_num_threads(1)
+    spec = small_cylinder(seed=1, cache=default_cache(), verbose=False)
+    test = CompressionTest(spec, BondedMaterial.reference(dt=2e-7))
+    _ = test.sim.pipeline  # built before the balance starts
+    eb = EnergyBalance(test.sim)
+    rows = []
+    for target in strains:
+        test.run(StopCriteria(post_peak=None, max_strain=target), chunk=250)
+        last = test.monitor.last
+        rows.append({"scene": f"compression 50x100 mm, strain {last['strain']:.5f}",
+                     "stress_MPa": last["stress"] / 1e6,
+                     "broken": int(test.n_bonds0 - last["bonds_intact"]), **eb.summary()})
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    return rows
 
 
 # ----------------------------------------------------------------------------- compress

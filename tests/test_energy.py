@@ -47,3 +47,18 @@ def test_undamped_balance_has_no_dissipation():
     sim.run(500)
     s = eb.summary()
     assert s["dissipated"] == 0.0 and s["error"] < 1e-2
+
+
+def test_breaking_bond_releases_its_energy():
+    st = dem.ParticleState(np.array([[0.0, 0, 0], [0.02, 0, 0]]), radius=0.004, density=2700)
+    sim = dem.Simulation(st, dt=1e-7)
+    sim.add_bonds([0], [1], dem.TimoshenkoBond(E=70e9, nu=0.3, radius=0.002,
+                                               strength=(1e9, 2e6, 1e9)))
+    sim.fix(0, "all")
+    sim.prescribe(1, "all", (0.05, 0, 0, 0, 0, 0))
+    eb = EnergyBalance(sim)
+    sim.run(400)
+    s = eb.summary()
+    assert not sim.bond_intact[0]
+    assert s["released_by_breakage"] > 0
+    assert s["error"] < 1e-2

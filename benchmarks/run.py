@@ -413,7 +413,10 @@ SECTIONS = {"kernel": bench_kernel, "small": bench_small, "contacts": bench_cont
 def _table(rows: list[dict], cols: list[str] | None = None) -> str:
     if not rows:
         return "(none)\n"
-    cols = cols or list(rows[0])
+    if cols is None:
+        cols = []
+        for r in rows:
+            cols += [k for k in r if k not in cols]
 
     def fmt(v):
         if isinstance(v, float):

@@ -107,3 +107,38 @@ def test_bond_radius_from_multiplier():
     law = dem.TimoshenkoBond(E=35e9, nu=0.2, radius_multiplier=0.75)
     law.bind(st, [0], [1])
     assert law.rb[0] == pytest.approx(0.75 * 0.002)
+
+
+@pytest.mark.parametrize("formulation", ["corotational", "incremental"])
+def test_parallel_kernel_equals_serial(formulation, monkeypatch):
+    """The prange kernels (used above PARALLEL_THRESHOLD bonds) compile and agree with the
+    serial ones on a deformed random assembly, breakage included."""
+    from scipy.spatial import cKDTree
+
+    from dem.contacts import timoshenko as T
+
+    rng = np.random.default_rng(11)
+    pos = rng.random((1500, 3)) * 0.04
+    pairs = cKDTree(pos).query_pairs(0.006, output_type="ndarray")
+    assert len(pairs) > T.PARALLEL_THRESHOLD
+    results = []
+    for threshold in (10**9, 1):
+        monkeypatch.setattr(T, "PARALLEL_THRESHOLD", threshold)
+        st = dem.ParticleState(pos.copy(), radius=0.002, density=2700)
+        law = dem.TimoshenkoBond(E=35e9, nu=0.2, strength=(500e6, 3e6, 3e6),
+                                 cov=(0.8, 0.8, 0.8), formulation=formulation)
+        law.bind(st, pairs[:, 0], pairs[:, 1])
+        law.compute(st, 1e-7, 0, 0.0)
+        r = np.random.default_rng(12)
+        du, rv = 2e-7 * r.standard_normal((1500, 3)), 1e-4 * r.standard_normal((1500, 3))
+        rv[:40] *= 2000.0  # a few large rotations take the general path
+        st.pos += du
+        st.quat = np.array([rotvec_to_quat(v) for v in rv])
+        st.vel[:] = du / 1e-7
+        st.omega[:] = rv / 1e-7
+        nbroken = law.compute(st, 1e-7, 1, 1e-7)
+        results.append((nbroken, law.intact.copy(), law.out.copy()))
+    (n0, i0, o0), (n1, i1, o1) = results
+    assert n0 == n1 and 0 < n0 < len(pairs)
+    assert np.array_equal(i0, i1)
+    assert np.allclose(o0, o1, rtol=1e-12, atol=1e-9 * np.abs(o0).max())

@@ -287,6 +287,82 @@ _BLOCK = 32  # bonds per block of the fast pass
 _CHUNK = 32 * _BLOCK  # bonds per parallel work item
 
 
+@nb.njit(cache=True, error_model="numpy")
+def _corot_fast_chunk(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea,
+                      qeb, bowing, intact, floc, out, redo, keep_floc):
+    """Fast pass over work item ``ch`` (``_CHUNK`` bonds), block by block. A separate
+    compiled function, so the parallel driver's loop body stays opaque to numba's
+    parfor array analysis (which fails on the inlined tuple code)."""
+    tmp = np.empty((_BLOCK, 13))
+    for b0 in range(ch * _CHUNK, min(nbond, (ch + 1) * _CHUNK), _BLOCK):
+        m = min(_BLOCK, nbond - b0)
+        for s in range(m):
+            b = b0 + s
+            a = bi[b]
+            c = bj[b]
+            ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
+                      (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
+            tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
+                      (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
+            qm = qmul(ta, _qsqrt(qmul(qconj(ta), tb)))
+            t = tmp[s]
+            for r in range(4):
+                t[r] = qm[r]
+                t[4 + r] = ta[r]
+                t[8 + r] = tb[r]
+        for s in range(m):
+            t = tmp[s]
+            ok, rr, ta, tb, l = _corot_align(b0 + s, bi, bj, pos, (t[0], t[1], t[2], t[3]),
+                                             (t[4], t[5], t[6], t[7]),
+                                             (t[8], t[9], t[10], t[11]), False)
+            for r in range(4):
+                t[r] = rr[r]
+                t[4 + r] = ta[r]
+                t[8 + r] = tb[r]
+            t[12] = l if ok else -1.0
+        for s in range(m):
+            t = tmp[s]
+            rrc = (t[0], -t[1], -t[2], -t[3])
+            tha, t2a = _qlog_series(qmul(rrc, (t[4], t[5], t[6], t[7])))
+            thb, t2b = _qlog_series(qmul(rrc, (t[8], t[9], t[10], t[11])))
+            for r in range(3):
+                t[4 + r] = tha[r]
+                t[8 + r] = thb[r]
+            t[7] = max(t2a, t2b)
+        for s in range(m):
+            b = b0 + s
+            t = tmp[s]
+            rr = (t[0], t[1], t[2], t[3])
+            ok, f = _corot_loads(b, (t[4], t[5], t[6]), (t[8], t[9], t[10]), abs(t[12]),
+                                 L0, k, geom, strength, tau_factor, bowing)
+            ok = ok & (t[12] > 0.0) & (t[7] < _SERIES_T2)
+            live = intact[b] & ok
+            redo[b] = intact[b] & (not ok)
+            _store_corot(b, live, rr, f, floc, out, keep_floc)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _corot_redo(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb, bowing,
+                intact, modes, break_step, step, floc, out, keep_floc):
+    """General path for one flagged bond; returns 1 if it broke."""
+    nbroken = 0
+    ok, rr, ta, tb, l = _corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
+    ok, f = _corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor,
+                          bowing, True)
+    mode = 0
+    if not ok:
+        loc = (-f[0], f[1], f[2], f[3], f[4], f[5], f[0], -f[1], -f[2], -f[3], f[6],
+               f[7])
+        mode = _failure_mode(loc, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3],
+                             tau_factor, strength[b, 0], strength[b, 1],
+                             strength[b, 2])
+    if mode:
+        nbroken += _break(b, mode, intact, modes, break_step, step, out, floc)
+    else:
+        _store_corot(b, True, rr, f, floc, out, keep_floc)
+    return nbroken
+
+
 def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
                        bowing, intact, modes, break_step, step, floc, out, redo, keep_floc):
     """A fast pass over blocks of bonds, then the general path for the bonds it flagged in
@@ -301,69 +377,14 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
     nbond = bi.shape[0]
     nchunk = (nbond + _CHUNK - 1) // _CHUNK
     for ch in nb.prange(nchunk):
-        tmp = np.empty((_BLOCK, 13))
-        for b0 in range(ch * _CHUNK, min(nbond, (ch + 1) * _CHUNK), _BLOCK):
-            m = min(_BLOCK, nbond - b0)
-            for s in range(m):
-                b = b0 + s
-                a = bi[b]
-                c = bj[b]
-                ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
-                          (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
-                tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
-                          (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
-                qm = qmul(ta, _qsqrt(qmul(qconj(ta), tb)))
-                t = tmp[s]
-                for r in range(4):
-                    t[r] = qm[r]
-                    t[4 + r] = ta[r]
-                    t[8 + r] = tb[r]
-            for s in range(m):
-                t = tmp[s]
-                ok, rr, ta, tb, l = _corot_align(b0 + s, bi, bj, pos, (t[0], t[1], t[2], t[3]),
-                                                 (t[4], t[5], t[6], t[7]),
-                                                 (t[8], t[9], t[10], t[11]), False)
-                for r in range(4):
-                    t[r] = rr[r]
-                    t[4 + r] = ta[r]
-                    t[8 + r] = tb[r]
-                t[12] = l if ok else -1.0
-            for s in range(m):
-                t = tmp[s]
-                rrc = (t[0], -t[1], -t[2], -t[3])
-                tha, t2a = _qlog_series(qmul(rrc, (t[4], t[5], t[6], t[7])))
-                thb, t2b = _qlog_series(qmul(rrc, (t[8], t[9], t[10], t[11])))
-                for r in range(3):
-                    t[4 + r] = tha[r]
-                    t[8 + r] = thb[r]
-                t[7] = max(t2a, t2b)
-            for s in range(m):
-                b = b0 + s
-                t = tmp[s]
-                rr = (t[0], t[1], t[2], t[3])
-                ok, f = _corot_loads(b, (t[4], t[5], t[6]), (t[8], t[9], t[10]), abs(t[12]),
-                                     L0, k, geom, strength, tau_factor, bowing)
-                ok = ok & (t[12] > 0.0) & (t[7] < _SERIES_T2)
-                live = intact[b] & ok
-                redo[b] = intact[b] & (not ok)
-                _store_corot(b, live, rr, f, floc, out, keep_floc)
+        _corot_fast_chunk(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
+                          qea, qeb, bowing, intact, floc, out, redo, keep_floc)
     nbroken = 0
     for b in nb.prange(nbond):
         if redo[b]:
-            ok, rr, ta, tb, l = _corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
-            ok, f = _corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor,
-                                  bowing, True)
-            mode = 0
-            if not ok:
-                loc = (-f[0], f[1], f[2], f[3], f[4], f[5], f[0], -f[1], -f[2], -f[3], f[6],
-                       f[7])
-                mode = _failure_mode(loc, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3],
-                                     tau_factor, strength[b, 0], strength[b, 1],
-                                     strength[b, 2])
-            if mode:
-                nbroken += _break(b, mode, intact, modes, break_step, step, out, floc)
-            else:
-                _store_corot(b, True, rr, f, floc, out, keep_floc)
+            nbroken += _corot_redo(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
+                                   qea, qeb, bowing, intact, modes, break_step, step, floc,
+                                   out, keep_floc)
     return nbroken
 
 

@@ -74,17 +74,30 @@ else:  # pragma: no cover
 BUILDERS = ("line", "ring", "plate_grid", "portal_frame", "points", "file", "packing")
 RECORDERS = ("rerun", "csv", "vtk", "checkpoint")
 QUANTITIES = ("displacement", "position", "velocity", "rotation", "force", "kinetic_energy",
-              "broken_bonds", "time")
+              "broken_bonds", "time", "wall_force", "wall_position", "wall_displacement",
+              "wall_contacts")
+WALL_QUANTITIES = ("wall_force", "wall_position", "wall_displacement", "wall_contacts")
+CONTACT_LAWS = ("hertz_mindlin",)
+DETECTORS = ("cell", "kdtree")
+WALL_TYPES = ("plane", "box", "cylinder", "mesh")
 COMPONENTS = {"x": 0, "y": 1, "z": 2, "magnitude": None}
 REDUCERS = {"mean": np.mean, "sum": np.sum, "max": np.max, "min": np.min}
 
-_TOP = ("title", "description", "seed", "simulation", "particles", "bonds", "supports",
-        "loads", "series", "run", "recorders", "output")
+_TOP = ("title", "description", "seed", "simulation", "particles", "contacts", "walls",
+        "bonds", "supports", "loads", "series", "run", "recorders", "output")
 _SIM = ("dt", "dt_safety", "damping", "gravity", "allow_unstable_dt", "stability_guard")
 _PARTICLES = ("radius", "density", "material") + BUILDERS
 _RUN = ("steps", "until", "static", "tol", "max_steps")
 _OUTPUT = ("progress", "final_snapshot", "plots")
 _SELECT = ("nodes", "ids", "box")
+_INTERACTION = ("restitution", "friction", "rolling_friction")
+_CONTACTS = ("law", "E", "nu") + _INTERACTION + ("clip_attraction", "rolling_model",
+                                                 "detector", "skin", "materials",
+                                                 "interactions")
+_WALL_COMMON = ("name", "type", "velocity", "material")
+_WALL_KEYS = {"plane": ("point", "normal"), "box": ("extents", "center"),
+              "cylinder": ("radius", "height", "center", "sections", "capped"),
+              "mesh": ("file", "scale")}
 
 
 # --------------------------------------------------------------------------- results
@@ -101,6 +114,7 @@ class Scene:
     output: dict
     nodes: dict[str, np.ndarray] = field(default_factory=dict)
     raw: dict = field(default_factory=dict)
+    walls: dict[str, Any] = field(default_factory=dict)
 
     def total_steps(self) -> int | None:
         """Steps from 0 the run takes (``None`` for a run until static)."""
@@ -254,7 +268,8 @@ def load_scene(source: str | os.PathLike | dict, *, base: str | os.PathLike | No
     seed = top.number("seed", 0, 0, None, integer=True)
     title = top.string("title", path.stem if path else "scene")
 
-    state, structure_bonds, nodes = _particles(doc.get("particles"), root, seed)
+    state, structure_bonds, nodes = _particles(doc.get("particles"), root, seed,
+                                               _material_names(doc))
     simt = _Table(doc.get("simulation", {}), "simulation", _SIM)
     from ..simulation import Simulation
 
@@ -271,6 +286,7 @@ def load_scene(source: str | os.PathLike | dict, *, base: str | os.PathLike | No
 
         StabilityGuard(frac).attach(sim)
 
+    walls = _contacts(sim, doc, root)
     tables = _tables(doc, "bonds")
     for k, bt in enumerate(tables):
         _bonds(sim, bt, k, structure_bonds, seed, root)
@@ -280,7 +296,7 @@ def load_scene(source: str | os.PathLike | dict, *, base: str | os.PathLike | No
         _load(sim, t, k, nodes)
     series = {}
     for k, t in enumerate(_tables(doc, "series")):
-        name, fn = _series(sim, t, k, nodes)
+        name, fn = _series(sim, t, k, nodes, walls)
         if name in series:
             raise InputError(f"[[series]] #{k + 1}: name {name!r} is used twice")
         series[name] = fn
@@ -291,7 +307,7 @@ def load_scene(source: str | os.PathLike | dict, *, base: str | os.PathLike | No
               "final_snapshot": outt.boolean("final_snapshot", True),
               "plots": outt.boolean("plots", True)}
     _check_time_step(sim)
-    scene = Scene(sim, path, title, run, recs, series, output, nodes, doc)
+    scene = Scene(sim, path, title, run, recs, series, output, nodes, doc, walls)
     for fn_name, fn in series.items():  # evaluate once: a bad probe fails now, not mid-run
         _wrap(f"[[series]] {fn_name!r}", fn, sim)
     return scene
@@ -313,7 +329,7 @@ def _check_time_step(sim) -> None:
 
 
 # --------------------------------------------------------------------------- particles
-def _particles(data, root: Path, seed: int):
+def _particles(data, root: Path, seed: int, material_names: list[str] | None = None):
     from ..state import ParticleState
 
     if data is None:
@@ -363,7 +379,7 @@ def _particles(data, root: Path, seed: int):
         ft = _Table(sub, where, ("path",))
         pos, radius, density, material = _read_particles(root / ft.string("path"), where)
     else:
-        pos, radius = _packing(sub, where, seed)
+        pos, radius = _packing(sub, where, seed, root)
     if pos.shape[0] == 0:
         raise InputError(f"[{where}] gives 0 particles: the specimen is empty (at least 1 "
                          "particle is needed)")
@@ -374,7 +390,8 @@ def _particles(data, root: Path, seed: int):
             if given[name] is not None:
                 raise InputError(f"particles.{name} is given twice: in [particles] and by "
                                  f"[{where}]; keep one")
-            given[name] = _array(t, name, None)
+            given[name] = (_material_ids(t, material_names or [])
+                           if name == "material" else _array(t, name, None))
     radius, density, material = given["radius"], given["density"], given["material"]
     if radius is None:
         raise InputError("particles.radius is required (m): a number or one per particle")
@@ -392,8 +409,18 @@ def _particles(data, root: Path, seed: int):
                      if name == "density" else "")
             raise InputError(f"particles.{name} = {a[bad[0]]:g} (particle {bad[0]}) is "
                              f"outside the allowed range (0, inf){extra}")
-    state = _wrap("[particles]", ParticleState, pos, radius, density,
-                  material=None if material is None else np.asarray(material, np.int64))
+    if material is not None:
+        m = np.broadcast_to(np.asarray(material, float), (n,)) if np.ndim(material) == 0 \
+            or np.size(material) == n else None
+        if m is None:
+            raise InputError(f"particles.material has {np.size(material)} values for {n} "
+                             "particles")
+        bad = np.flatnonzero((m < 0) | (m != np.round(m)))
+        if bad.size:
+            raise InputError(f"particles.material = {m[bad[0]]:g} (particle {bad[0]}) must be "
+                             "a material index in [0, inf) or a [[contacts.materials]] name")
+        material = m.astype(np.int64)
+    state = _wrap("[particles]", ParticleState, pos, radius, density, material=material)
     return state, bonds, nodes
 
 
@@ -439,14 +466,26 @@ def _read_particles(path: Path, where: str):
     return pos, col.get("radius"), col.get("density"), col.get("material")
 
 
-def _packing(sub, where: str, seed: int):
+def _packing(sub, where: str, seed: int, root: Path):
     try:
         from ..packing import CollectiveRearrangement
         from ..packing.moulds import mould_from_dict
     except ImportError:  # pragma: no cover - the packers ship with the package
         raise InputError(f"[{where}] needs dem.packing, which is not available") from None
-    pt = _Table(sub, where, ("mould", "packer", "r_min", "r_max", "seed", "initial_porosity",
-                             "target_overlap", "max_iterations"))
+    pt = _Table(sub, where, ("specimen", "mould", "packer", "r_min", "r_max", "seed",
+                             "initial_porosity", "target_overlap", "max_iterations"))
+    if pt.has("specimen"):
+        others = [k for k in pt.data if k != "specimen"]
+        if others:
+            raise InputError(f"[{where}] with specimen (a saved packing) takes no packer "
+                             f"parameters; remove {others}")
+        from ..packing import load as load_specimen
+
+        spec = root / pt.string("specimen")
+        if not spec.exists():
+            raise InputError(f"{where}.specimen: {spec} does not exist")
+        packing = _wrap(f"{where}.specimen", load_specimen, spec)
+        return np.asarray(packing.positions, float), np.asarray(packing.radii, float)
     packer = pt.choice("packer", ("collective_rearrangement",), "collective_rearrangement")
     del packer
     mould_desc = pt.raw("mould")
@@ -467,6 +506,173 @@ def _packing(sub, where: str, seed: int):
     packing = _wrap(f"[{where}]", packer_obj.pack, mould,
                     seed=pt.number("seed", seed, 0, None, integer=True))
     return packing.positions, packing.radii
+
+
+# --------------------------------------------------------------------------- contacts, walls
+def _material_names(doc: dict) -> list[str]:
+    """Names of the ``[[contacts.materials]]`` (unvalidated: :func:`_contacts` checks them)."""
+    c = doc.get("contacts")
+    mats = c.get("materials") if isinstance(c, dict) else None
+    if not isinstance(mats, list):
+        return []
+    return [str(m.get("name")) for m in mats if isinstance(m, dict)]
+
+
+def _material_index(where: str, value, names: list[str], n_materials: int | None) -> int:
+    """A material given by ``[[contacts.materials]]`` name or by index, range checked."""
+    if isinstance(value, str):
+        if value in names:
+            return names.index(value)
+        hint = difflib.get_close_matches(value, names, 1)
+        more = f"; did you mean {hint[0]!r}?" if hint else ""
+        raise InputError(f"{where} = {value!r} is not one of the [[contacts.materials]] "
+                         f"{tuple(names)}{more}")
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0 or (
+            n_materials is not None and value >= n_materials):
+        top = "inf)" if n_materials is None else f"{n_materials - 1}]"
+        raise InputError(f"{where} = {value!r} is outside the allowed range [0, {top} of the "
+                         "[contacts] materials (an index or a [[contacts.materials]] name)")
+    return int(value)
+
+
+def _material_ids(t: _Table, names: list[str]):
+    v = t.raw("material")
+    if isinstance(v, str):
+        return _material_index(t.name("material"), v, names, None)
+    if isinstance(v, list) and any(isinstance(x, str) for x in v):
+        return np.array([_material_index(t.name("material"), x, names, None) for x in v])
+    return _array(t, "material", None)
+
+
+def _contacts(sim, doc: dict, root: Path) -> dict:
+    """``[contacts]`` (a Hertz-Mindlin law) and its ``[[walls]]``; returns the walls by name."""
+    data = doc.get("contacts")
+    wall_tables = _tables(doc, "walls")
+    if data is None:
+        if wall_tables:
+            raise InputError("[[walls]] need a [contacts] table: the law through which the "
+                             "particles touch them (law = \"hertz_mindlin\", E, nu, ...)")
+        return {}
+    t = _Table(data, "contacts", _CONTACTS)
+    t.choice("law", CONTACT_LAWS, "hertz_mindlin")
+    from ..contacts import HertzMindlin
+    from ..materials import Interaction, Material, MaterialTable
+
+    coeffs = _interaction(t)
+    if t.has("materials"):
+        given = [k for k in ("E", "nu") if t.has(k)]
+        if given:
+            raise InputError(f"[contacts] gives {' and '.join(given)} and [[contacts.materials]]"
+                             ": give the elastic constants in one place (the materials)")
+        mats = _tables(data, "materials")
+        if not mats:
+            raise InputError("[[contacts.materials]] is empty: give at least one material")
+        table = MaterialTable(default=_wrap("[contacts]", Interaction, **coeffs))
+        names: list[str] = []
+        for k, m in enumerate(mats):
+            mw = f"contacts.materials #{k + 1}"
+            mt = _Table(m, mw, ("name", "E", "nu", "density"))
+            name = mt.string("name")
+            if name in names:
+                raise InputError(f"{mw}.name = {name!r} is used twice")
+            names.append(name)
+            table.add(Material(name, *_elastic(mt),
+                               mt.number("density", float("nan"), 0.0, None, low_inc=False)))
+        for k, it in enumerate(_tables(data, "interactions")):
+            iw = f"contacts.interactions #{k + 1}"
+            itt = _Table(it, iw, ("between",) + _INTERACTION)
+            pair = itt.raw("between")
+            if not isinstance(pair, list) or len(pair) != 2:
+                raise InputError(f"{iw}.between = {pair!r} must name two materials, e.g. "
+                                 f"[{names[0]!r}, {names[-1]!r}]")
+            a, b = (_material_index(f"{iw}.between", x, names, len(names)) for x in pair)
+            table.set_interaction(a, b, **_interaction(itt))
+        kw: dict[str, Any] = {"materials": table}
+    else:
+        if t.has("interactions"):
+            raise InputError("[[contacts.interactions]] need [[contacts.materials]] to name")
+        names = []
+        E, nu = _elastic(t)
+        kw = {"E": E, "nu": nu, **coeffs}
+    if t.has("skin"):
+        kw["skin"] = t.number("skin", ..., 0.0, None, low_inc=False)
+    law = _wrap("[contacts]", HertzMindlin, **kw,
+                detector=t.choice("detector", DETECTORS, "cell"),
+                clip_attraction=t.boolean("clip_attraction", False),
+                rolling_model=t.choice("rolling_model", ("constant", "epsd"), "constant"))
+    nmat = law.n_materials
+    bad = np.flatnonzero(sim.state.material >= nmat)
+    if bad.size:
+        raise InputError(f"particles.material = {int(sim.state.material[bad[0]])} (particle "
+                         f"{int(bad[0])}) is outside the allowed range [0, {nmat - 1}] of the "
+                         "[contacts] materials")
+    walls: dict[str, Any] = {}
+    for k, wt in enumerate(wall_tables):
+        wall = _wall(wt, k, root, names, nmat)
+        if wall.name in walls:
+            raise InputError(f"walls #{k + 1}.name = {wall.name!r} is used twice")
+        walls[wall.name] = wall
+        law.add_wall(wall)
+    sim.add_contact_law(law)
+    return walls
+
+
+def _elastic(t: _Table) -> tuple[float, float]:
+    return (t.number("E", ..., 0.0, None, low_inc=False),
+            t.number("nu", ..., -1.0, 0.5, low_inc=False, high_inc=False))
+
+
+def _interaction(t: _Table) -> dict:
+    kw = {}
+    if t.has("restitution"):
+        kw["restitution"] = t.number("restitution", ..., 0.0, 1.0, low_inc=False)
+    for key in ("friction", "rolling_friction"):
+        if t.has(key):
+            kw[key] = t.number(key, ..., 0.0, None)
+    return kw
+
+
+def _wall(data, k: int, root: Path, names: list[str], nmat: int):
+    from ..walls import MeshWall, PlaneWall
+
+    where = f"walls #{k + 1}"
+    if not isinstance(data, dict):
+        raise InputError(f"[[walls]] #{k + 1} must be a table")
+    every_key = _WALL_COMMON + tuple(dict.fromkeys(
+        key for keys in _WALL_KEYS.values() for key in keys))
+    kind = _Table(data, where, every_key).choice("type", WALL_TYPES)
+    t = _Table(data, f"{where} ({kind})", _WALL_COMMON + _WALL_KEYS[kind])
+    name = t.string("name", f"wall{k + 1}")
+    if not name or any(c in name for c in ",\n/ "):
+        raise InputError(f"{where}.name = {name!r} must be a word without spaces, commas or "
+                         "slashes")
+    kw = {"name": name, "velocity": t.vector("velocity", 3, (0.0, 0.0, 0.0)),
+          "material": _material_index(f"{where}.material", t.raw("material", 0), names, nmat)}
+    w = f"[{where}] ({kind})"
+    if kind == "plane":
+        normal = t.vector("normal", 3)
+        if not np.linalg.norm(normal) > 0:
+            raise InputError(f"{where}.normal = {normal.tolist()} must be a non-zero vector "
+                             "(pointing to the particles' side)")
+        return _wrap(w, PlaneWall, t.vector("point", 3), normal, **kw)
+    if kind == "box":
+        ext = t.vector("extents", 3)
+        bad = ext[ext <= 0]
+        if bad.size:
+            raise InputError(f"{where}.extents = {ext.tolist()}: {bad[0]:g} is outside the "
+                             "allowed range (0, inf) (m)")
+        return _wrap(w, MeshWall.box, ext, center=t.vector("center", 3, (0.0, 0.0, 0.0)), **kw)
+    if kind == "cylinder":
+        return _wrap(w, MeshWall.cylinder, t.number("radius", ..., 0.0, None, low_inc=False),
+                     t.number("height", ..., 0.0, None, low_inc=False),
+                     center=t.vector("center", 3, (0.0, 0.0, 0.0)),
+                     sections=t.number("sections", 64, 3, None, integer=True),
+                     capped=t.boolean("capped", True), **kw)
+    p = root / t.string("file")
+    if not p.exists():
+        raise InputError(f"{where}.file: {p} does not exist")
+    return _wrap(w, MeshWall.from_file, p,
+                 scale=t.number("scale", 1.0, 0.0, None, low_inc=False), **kw)
 
 
 # --------------------------------------------------------------------------- bonds
@@ -529,17 +735,19 @@ def _bonds(sim, data, k: int, structure_bonds: dict, seed: int, root: Path) -> N
         arr = np.loadtxt(p, delimiter=",", ndmin=2, comments="#", skiprows=_has_header(p))
         i, j = arr[:, 0].astype(np.int64), arr[:, 1].astype(np.int64)
     else:
-        eta = t.number("eta", ..., 1.0, None)
-        try:
-            from ..bonding import bond_pairs
-        except ImportError:  # pragma: no cover
-            raise InputError(f"{where}.eta needs dem.bonding, which is not available") from None
-        i, j = _wrap(f"[{where}]", bond_pairs, sim.state.pos, sim.state.radius, eta)
-    if np.size(i) == 0:
-        raise InputError(f"[{where}] selects no bonds")
+        i = j = None
     kw = {p: _toml_value(t.raw(p)) for p in params if t.has(p)}
     if "seed" in params and "seed" not in kw:
         kw["seed"] = seed + k
+    if how == "eta":  # every pair within eta (r_A + r_B), stress free (dem.bonding)
+        eta = t.number("eta", ..., 1.0, None)
+        from ..bonding import create_bonds
+
+        law = _wrap(f"[{where}] ({law_name})", cls, **kw)
+        _wrap(f"[{where}]", create_bonds, sim, law, eta)
+        return
+    if np.size(i) == 0:
+        raise InputError(f"[{where}] selects no bonds")
     law = _wrap(f"[{where}] ({law_name})", cls, **kw)
     _wrap(f"[{where}]", sim.add_bonds, np.asarray(i, np.int64), np.asarray(j, np.int64), law)
     del n
@@ -624,15 +832,22 @@ def _load(sim, data, k: int, nodes: dict) -> None:
           ramp_time=t.number("ramp_time", 0.0, 0.0, None))
 
 
-def _series(sim, data, k: int, nodes: dict) -> tuple[str, Callable]:
+def _series(sim, data, k: int, nodes: dict, walls: dict | None = None
+            ) -> tuple[str, Callable]:
     where = f"series #{k + 1}"
-    t = _Table(data, where, ("name", "quantity", "component", "reduce", "scale") + _SELECT)
+    t = _Table(data, where, ("name", "quantity", "component", "reduce", "scale", "wall")
+               + _SELECT)
     name = t.string("name")
     if not name or any(c in name for c in ",\n/ "):
         raise InputError(f"{where}.name = {name!r} must be a word without spaces, commas or "
                          "slashes")
     q = t.choice("quantity", QUANTITIES)
     scale = t.number("scale", 1.0)
+    if q in WALL_QUANTITIES:
+        return name, _wall_series(t, q, scale, walls or {}, where)
+    if t.has("wall"):
+        raise InputError(f"{where}: wall = ... goes with a wall quantity, one of "
+                         f"{WALL_QUANTITIES}; quantity {q!r} takes particles")
     if q in ("kinetic_energy", "broken_bonds", "time"):
         if any(t.has(s) for s in _SELECT + ("component", "reduce")):
             raise InputError(f"{where}: quantity {q!r} is global; it takes no particles, "
@@ -653,6 +868,29 @@ def _series(sim, data, k: int, nodes: dict) -> tuple[str, Callable]:
     if comp is None:
         return name, lambda s: scale * float(red(np.linalg.norm(getter(s), axis=1)))
     return name, lambda s: scale * float(red(getter(s)[:, comp]))
+
+
+def _wall_series(t: _Table, q: str, scale: float, walls: dict, where: str) -> Callable:
+    """Force on, position or displacement of one wall (``wall = "<name>"``)."""
+    if not walls:
+        raise InputError(f"{where}: quantity {q!r} needs a wall, and the scene has no "
+                         "[[walls]]")
+    if any(t.has(s) for s in _SELECT + ("reduce",)):
+        raise InputError(f"{where}: quantity {q!r} is a wall's; it takes wall = \"<name>\" "
+                         "and component, not particles or reduce")
+    w = walls[t.choice("wall", tuple(walls))]
+    if q == "wall_contacts":
+        if t.has("component"):
+            raise InputError(f"{where}: quantity 'wall_contacts' is a count; it takes no "
+                             "component")
+        return lambda s: scale * float(w.n_contacts)
+    comp = COMPONENTS[t.choice("component", tuple(COMPONENTS), "magnitude")]
+    getter = {"wall_force": lambda: w.force,
+              "wall_position": lambda: w.reference_point,
+              "wall_displacement": lambda: w.offset}[q]
+    if comp is None:
+        return lambda s: scale * float(np.linalg.norm(getter()))
+    return lambda s: scale * float(getter()[comp])
 
 
 # --------------------------------------------------------------------------- run, recorders

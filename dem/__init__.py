@@ -13,11 +13,18 @@ Quick start::
     print(sim.solve_static().displacement[-1])
 """
 
-from .contacts import BondedLaw, TimoshenkoBond
-from .errors import DemError, InputError, InstabilityError, NotStaticError, SingularStructureError
-from .pipeline import Stage
-from .simulation import Simulation
-from .state import ParticleState
+import os
+
+# numba's OpenMP threads spin while they wait; on a busy machine (two jobs on two cores)
+# that made a parallel step 4x slower than a serial one. Passive waiting costs nothing
+# when the cores are free. Set OMP_WAIT_POLICY yourself to override.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+from .contacts import BondedLaw, TimoshenkoBond  # noqa: E402
+from .errors import DemError, InputError, InstabilityError, NotStaticError, SingularStructureError  # noqa: E402
+from .pipeline import Stage  # noqa: E402
+from .simulation import Simulation  # noqa: E402
+from .state import ParticleState  # noqa: E402
 
 __version__ = "0.1.0"
 

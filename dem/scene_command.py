@@ -34,6 +34,10 @@ def main(args: argparse.Namespace) -> int:
             print("stages: " + " -> ".join(sim.describe()))
             total = scene.total_steps()
             print(f"run: {scene.run}" + (f" ({total} steps)" if total else ""))
+            for name, wall in scene.walls.items():
+                v = wall.velocity_at(0.0)
+                print(f"wall: {name} ({wall.kind}, material {wall.material}"
+                      + (f", velocity {v.tolist()} m/s" if v.any() else "") + ")")
             for spec in scene.recorders:
                 print(f"recorder: {spec}")
             print("scene OK")

@@ -103,8 +103,8 @@ def test_sphere_resting_on_a_wall_weighs_on_it(tmp_path, kind):
     rows = read_csv(tmp_path / "series.csv")
     assert rows["time"][-1] > 0.25
     assert rows["n"][-1] == 1
-    assert -rows["Fz"][-1] == pytest.approx(WEIGHT, rel=1e-6)
-    assert rows["F"][-1] == pytest.approx(WEIGHT, rel=1e-6)
+    assert -rows["Fz"][-1] == pytest.approx(WEIGHT, rel=1e-9)
+    assert rows["F"][-1] == pytest.approx(WEIGHT, rel=1e-9)
     assert rows["Fz"][0] == 0.0  # the first row is written before the first step
 
 
@@ -141,7 +141,7 @@ def test_sphere_drop_scene_comes_to_rest_on_the_floor(tmp_path):
     n = 13
     weight = n * 2500 * 4 / 3 * math.pi * 0.005**3 * G
     assert rows["floor_contacts"][-1] == n  # one layer on the floor
-    assert rows["floor_force_N"][-1] == pytest.approx(weight, rel=1e-3)
+    assert rows["floor_force_N"][-1] == pytest.approx(weight, rel=1e-6)
     assert rows["height_mm"][-1] == pytest.approx(5.0, abs=0.01)  # centres at r
     assert rows["floor_force_N"][0] == 0.0 and rows["height_mm"][0] > 50.0
     ents = _entities(tmp_path / "recording.rrd")

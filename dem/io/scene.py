@@ -23,6 +23,18 @@ A scene has these tables (lengths m, forces N, times s, stresses Pa)::
     E = 200e9
     nu = 0.3
 
+    [contacts]                          # Hertz-Mindlin contacts (particles, walls)
+    E = 1e8                             # or [[contacts.materials]] name, E, nu and
+    nu = 0.3                            # [[contacts.interactions]] between = [a, b]
+    restitution = 0.5
+    friction = 0.5                      # rolling_friction, detector, skin, ...
+    [[walls]]
+    name = "floor"
+    type = "plane"                      # plane | box | cylinder | mesh (file = "x.stl")
+    point = [0, 0, 0]
+    normal = [0, 0, 1]                  # towards the particles
+    velocity = [0, 0, 0]                # prescribed (m/s)
+
     [[supports]]
     nodes = "start"                     # a builder node set, ids = [...], box = [lo, hi]
     dofs = "all"                        # or "all", "box"
@@ -34,7 +46,9 @@ A scene has these tables (lengths m, forces N, times s, stresses Pa)::
     [[series]]                          # named scalar probes for CSV, rerun and progress
     name = "tip_uy"
     quantity = "displacement"           # displacement | position | velocity | rotation |
-    nodes = "end"                       # force | kinetic_energy | broken_bonds
+    nodes = "end"                       # force | kinetic_energy | broken_bonds | time |
+                                        # wall_force | wall_position | wall_displacement |
+                                        # wall_contacts (these with wall = "<name>")
     component = "y"                     # x | y | z | magnitude
     reduce = "mean"                     # mean | sum | max | min
 

@@ -106,3 +106,23 @@ def test_loose_packing_still_runs():
     res = CompressionTest(pk, MAT.with_(eta=1.3)).run(StopCriteria(post_peak=None,
                                                                    max_strain=2e-4))
     assert res.stress[-1] > 0 and res.strain[-1] >= 2e-4
+
+
+def test_case_g_seeds_redraw_strengths_on_one_packing(specimen, tmp_path):
+    from dem.lab.reference import case_g
+
+    lines = []
+    res = case_g(seeds=2, out=tmp_path, record=False, max_strain=4e-4, post_peak=None,
+                 specimen=specimen, log=lines.append)
+    a, b = res
+    # the same particles and bonds (one packing, as the thesis), other strengths
+    assert a.info["particles"] == b.info["particles"] == specimen.n
+    assert a.info["bonds"] == b.info["bonds"]
+    assert np.array_equal(a.radii, b.radii)
+    assert a.info["material"]["seed"] == 0 and b.info["material"]["seed"] == 1
+    assert not np.array_equal(a.stress, b.stress)
+    # the elastic start hardly depends on the strength draw
+    k = a.stress.size // 4
+    assert np.isclose(a.stress[k], b.stress[k], rtol=0.05)
+    assert any("strength seed(s) on one packing" in line for line in lines)
+    assert (tmp_path / "bulk_properties.csv").exists()

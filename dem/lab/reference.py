@@ -32,19 +32,22 @@ def default_cache() -> Path:
 def case_g(*, full: bool = False, seeds: int = 1, out: str | Path = "runs/compress",
            cache: str | Path | None = None, record: bool = True, max_strain: float = 0.004,
            post_peak: float = 0.6, dt: float | None = None, max_wall: float | None = None,
-           log: Callable[[str], None] = print) -> list[CompressionResult]:
+           specimen=None, log: Callable[[str], None] = print) -> list[CompressionResult]:
     """Run case G for ``seeds`` strength seeds (0, 1, ...); write each seed's outputs in
-    ``out`` and ``bulk_properties.csv``; print the table beside Table 4.6."""
+    ``out`` and ``bulk_properties.csv``; print the table beside Table 4.6.
+
+    As in the thesis (Section 4.6: "the only difference between them being the random
+    number used in the determination of the bond strengths"), every seed crushes the
+    same packed specimen (packing seed 1, or ``specimen`` when given) and redraws only
+    the bond strengths."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cache = default_cache() if cache is None else Path(cache)
     t0 = time.perf_counter()
-    if full:
-        specimen = reference_cylinder(seed=1, cache=cache, verbose=True)
-        mat = BondedMaterial.reference(dt=dt or 1e-7)
-    else:
-        specimen = small_cylinder(seed=1, cache=cache, verbose=True)
-        mat = BondedMaterial.reference(dt=dt or 2e-7)
+    mat = BondedMaterial.reference(dt=dt or (1e-7 if full else 2e-7))
+    if specimen is None:
+        specimen = (reference_cylinder if full else small_cylinder)(seed=1, cache=cache,
+                                                                    verbose=True)
     log(f"specimen ready in {time.perf_counter() - t0:.1f} s: {specimen.n} particles, "
         f"porosity {specimen.report.porosity:.3f}")
     stop = StopCriteria(post_peak=post_peak, max_strain=max_strain, max_wall=max_wall)
@@ -73,18 +76,20 @@ def case_g(*, full: bool = False, seeds: int = 1, out: str | Path = "runs/compre
             i = res.info
             w.writerow([k, *(f"{v:.6g}" for v in r.table_row().values()), i["particles"],
                         i["bonds"], i["steps"], f"{i['wall_s']:.1f}"])
-    log(table_beside_thesis(rows, full))
+    log(table_beside_thesis(rows, full, specimen.n))
     log(f"outputs in {out}/ ({time.perf_counter() - t0:.0f} s in all)")
     return results
 
 
-def table_beside_thesis(rows, full: bool) -> str:
+def table_beside_thesis(rows, full: bool, particles: int | None = None) -> str:
     """Our mean (CoV) of each Table 4.6 property beside the thesis' and the difference."""
     s = summarise(rows)
     head = (f"{'property':<16}{'this run':>12}{'CoV %':>8}{'thesis':>12}{'CoV %':>8}"
             f"{'diff %':>9}")
-    lines = [f"Case G, {len(rows)} seed(s), "
-             + ("thesis-size specimen" if full else "50 x 100 mm specimen (thesis: 100 x 200)"),
+    size = "thesis-size specimen" if full else "50 x 100 mm specimen (thesis: 100 x 200)"
+    if particles is not None:
+        size += f", {particles} particles"
+    lines = [f"Case G, {len(rows)} strength seed(s) on one packing (as the thesis), {size}",
              head, "-" * len(head)]
     for key, (tm, tc) in TABLE_4_6.items():
         m, c = s[key]

@@ -782,16 +782,8 @@ def _frames_now(law: TimoshenkoBond, state) -> np.ndarray:
 
 @nb.njit(cache=True)
 def _mean_frames(bi, bj, pos, quat, qea, qeb, out):
+    """The co-rotated frame of every bond (the kernel's general path), into ``out``."""
     for b in range(bi.shape[0]):
-        a = bi[b]
-        c = bj[b]
-        ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
-                  (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
-        tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
-                  (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
-        qm = qmul(ta, _qsqrt(qmul(qconj(ta), tb)))
-        chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
-        x = scale(chord, 1.0 / norm(chord))
-        rr = _qunit(qmul(qfrom_two_vectors(qrotate(qm, (1.0, 0.0, 0.0)), x), qm))
+        _, rr, _, _, _ = _corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
         for m in range(4):
             out[b, m] = rr[m]

@@ -12,9 +12,16 @@ multiplier lambda, ``r_b = lambda min(r_A, r_B)``).
 
 Stress-free start: a TBBM bond takes the distance at creation as its reference
 length, so a new bond carries no force whatever the gap or overlap of its pair.
-Because ``eta >= 1``, every overlapping pair of the chosen particles is bonded,
-so no Hertz overlap is left among them either. :func:`create_bonds` then zeroes
-the accumulated particle forces and torques and clears the history of every
+Because ``eta >= 1``, every overlapping pair of the chosen particles is bonded.
+With ``zero_overlap_at_creation=True`` (default, spec section 5: "set every
+contact force and overlap to zero") each bonded pair that overlaps by
+``delta_0 = r_A + r_B - |P_A - P_B| > 0`` gets that as its reference overlap
+(:meth:`~dem.Simulation.set_reference_overlaps`): the non-bonded contact laws
+see ``delta - delta_0`` on it, so when its bond breaks the pair is in contact
+only once pushed closer than at creation and separates with no kick. With
+``False`` the contact acts on the full overlap ``delta`` after a break (the
+packing overlap pushes the pair apart). :func:`create_bonds` then zeroes the
+accumulated particle forces and torques and clears the history of every
 contact law that keeps one (those that expose ``reset_history()``).
 """
 
@@ -110,12 +117,14 @@ def bonds_per_particle(i: np.ndarray, j: np.ndarray, n: int) -> np.ndarray:
 
 
 def create_bonds(sim, law, eta: float = 1.0, *, select=None, types=None, between=None,
-                 rtol: float = 0.0):
+                 rtol: float = 0.0, zero_overlap_at_creation: bool = True):
     """Bond every pair within ``eta (r_A + r_B)`` of ``sim.state`` with ``law``; start stress free.
 
     ``select``/``types``/``between`` choose the particles as in :func:`bond_pairs`
-    (``types="material"`` uses ``sim.state.material``). Returns the law, now bound.
-    Raises :class:`~dem.InputError` when no pair qualifies.
+    (``types="material"`` uses ``sim.state.material``). ``zero_overlap_at_creation``
+    (default True, spec section 5) makes each bonded pair's overlap now its contact
+    reference overlap (see the module docstring); False keeps the plain overlap.
+    Returns the law, now bound. Raises :class:`~dem.InputError` when no pair qualifies.
     """
     st = sim.state
     if isinstance(types, str):
@@ -128,6 +137,12 @@ def create_bonds(sim, law, eta: float = 1.0, *, select=None, types=None, between
         raise InputError(f"no particle pair lies within eta (r_A + r_B) for eta = {eta:g}: "
                          "nothing to bond (check the selection, the units or raise eta)")
     sim.add_bonds(i, j, law)
+    if zero_overlap_at_creation:
+        d = np.linalg.norm(st.pos[j] - st.pos[i], axis=1)
+        ov = st.radius[i] + st.radius[j] - d
+        hit = ov > 0.0
+        if np.any(hit):
+            sim.set_reference_overlaps(i[hit], j[hit], ov[hit])
     st.force[:] = 0.0
     st.torque[:] = 0.0
     for contact in getattr(sim, "contact_laws", []):

@@ -59,6 +59,11 @@ class Simulation:
         self.allow_unstable_dt = allow_unstable_dt
         self.bond_laws: list = []
         self.contact_laws: list = []
+        #: reference overlaps of pairs that overlapped when bonded (create_bonds): the
+        #: non-bonded laws see ``delta - delta_0`` on these pairs (spec section 5)
+        self.overlap_ref_i = np.zeros(0, np.int64)
+        self.overlap_ref_j = np.zeros(0, np.int64)
+        self.overlap_ref = np.zeros(0)
         self.loads: list[PointLoad] = []
         self.extra_stages: list[tuple[int, Stage]] = []
         self.operations: list[tuple[int, Callable]] = []
@@ -79,6 +84,36 @@ class Simulation:
         self.bond_laws.append(law)
         self._invalidate()
         return law
+
+    def set_reference_overlaps(self, i, j, delta0) -> None:
+        """Give pairs ``i[k]``-``j[k]`` the reference overlap ``delta0[k]`` (m, >= 0).
+
+        The non-bonded contact laws then act on those pairs through the overlap
+        ``r_i + r_j - d - delta0`` (touching only while it is positive), so a pair
+        bonded while overlapping starts stress free and, once its bond breaks, does
+        not push with its packing overlap. A pair already in the table takes the new
+        value; ``delta0 = 0`` restores the plain overlap.
+        """
+        n = self.state.n
+        i = np.asarray(i, np.int64).ravel()
+        j = np.asarray(j, np.int64).ravel()
+        d0 = np.broadcast_to(np.asarray(delta0, float), i.shape).astype(float)
+        if i.shape != j.shape:
+            raise InputError(f"i and j must have the same length; got {i.size} and {j.size}")
+        if i.size and (min(i.min(), j.min()) < 0 or max(i.max(), j.max()) >= n):
+            raise InputError(f"reference-overlap particle ids must lie in [0, {n - 1}]")
+        if np.any(~np.isfinite(d0)) or np.any(d0 < 0):
+            raise InputError("reference overlaps must be finite and >= 0")
+        lo = np.concatenate([self.overlap_ref_i, np.minimum(i, j)])
+        hi = np.concatenate([self.overlap_ref_j, np.maximum(i, j)])
+        val = np.concatenate([self.overlap_ref, d0])
+        keys = lo * n + hi
+        # keep the last value given for each pair, sorted by (i, j)
+        _, first_rev = np.unique(keys[::-1], return_index=True)
+        keep = keys.size - 1 - first_rev
+        keep = keep[val[keep] > 0.0]
+        self.overlap_ref_i, self.overlap_ref_j, self.overlap_ref = lo[keep], hi[keep], val[keep]
+        self._invalidate()
 
     def add_contact_law(self, law):
         """Register a non-bonded contact law (it brings its own detection stage)."""

@@ -19,6 +19,15 @@ velocity of i relative to j at the contact point (tuple, m/s); ``wi``, ``wj``
 angular velocities (rad/s); ``ri``, ``rj`` radii (``rj = 0`` for a wall);
 ``reff``, ``meff`` R* and m* (m, kg); ``dt`` (s). The force on i is
 ``-fn n + ft`` (on j the opposite); ``ti``, ``tj`` are torques added to i and j.
+
+Reference overlaps (spec section 5, stress-free start): a particle pair given a
+reference overlap ``delta_0`` (``Simulation.set_reference_overlaps``, which
+:func:`dem.bonding.create_bonds` calls for the pairs it bonds while they
+overlap) is passed the effective overlap ``r_i + r_j - d - delta_0`` and touches
+only while that is positive; its reported overlap is the effective one. The
+lever arms to the contact point stay geometric (``r - overlap / 2`` with the
+true overlap). The offsets live in a table keyed by the pair, so Verlet
+rebuilds keep them; every other pair is unchanged (``delta_0 = 0``).
 """
 
 from __future__ import annotations
@@ -53,7 +62,7 @@ def _inward_normal(verts, faces, t):
 def _make_loops(kernel):
     """Compile (once per kernel and process) the pair and wall loops around ``kernel``."""
 
-    def pp_loop(ci, cj, excluded, pos, vel, omega, radius, mass, material, nmat, params,
+    def pp_loop(ci, cj, excluded, ov0, pos, vel, omega, radius, mass, material, nmat, params,
                 hist, dt, out, overlap_out):
         for b in nb.prange(ci.shape[0]):
             i = ci[b]
@@ -65,7 +74,8 @@ def _make_loops(kernel):
             ri = radius[i]
             rj = radius[j]
             ov = ri + rj - dist
-            if excluded[b] or not ov > 0.0 or dist == 0.0:
+            oe = ov - ov0[b]  # effective overlap: the law's delta - delta_0
+            if excluded[b] or not oe > 0.0 or dist == 0.0:
                 for k in range(hist.shape[1]):
                     hist[b, k] = 0.0
                 for k in range(12):
@@ -86,7 +96,7 @@ def _make_loops(kernel):
             reff = ri * rj / (ri + rj)
             meff = mass[i] * mass[j] / (mass[i] + mass[j])
             row = material[i] * nmat + material[j]
-            fn, ft, ti, tj = kernel(params, row, hist, b, ov, n, vn, vt, wi, wj, ri, rj,
+            fn, ft, ti, tj = kernel(params, row, hist, b, oe, n, vn, vt, wi, wj, ri, rj,
                                     reff, meff, dt)
             fi = (-fn * n[0] + ft[0], -fn * n[1] + ft[1], -fn * n[2] + ft[2])
             mi = cross((ai * n[0], ai * n[1], ai * n[2]), fi)
@@ -96,7 +106,7 @@ def _make_loops(kernel):
                 out[b, 3 + k] = mi[k] + ti[k]
                 out[b, 6 + k] = -fi[k]
                 out[b, 9 + k] = mj[k] + tj[k]
-            overlap_out[b] = ov
+            overlap_out[b] = oe
 
     def pw_loop(wp, wk, npl, plane_pt, plane_n, verts, faces, face_edges, edge_ptr,
                 edge_tris, vert_ptr, vert_tris, prim_vel, prim_mat, pos, vel, omega, radius,
@@ -209,6 +219,17 @@ def _remap(old_keys, old_hist, new_keys, new_hist) -> None:
     new_hist[hit] = old_hist[pos[hit]]
 
 
+def _lookup(table_keys, table_vals, keys) -> np.ndarray:
+    """``table_vals`` at each of ``keys`` found in the sorted ``table_keys``, else 0."""
+    out = np.zeros(keys.size)
+    if table_keys.size == 0 or keys.size == 0:
+        return out
+    pos = np.minimum(np.searchsorted(table_keys, keys), table_keys.size - 1)
+    hit = table_keys[pos] == keys
+    out[hit] = table_vals[pos[hit]]
+    return out
+
+
 class ContactEngine:
     """State of one non-bonded law inside a simulation (kept across pipeline rebuilds)."""
 
@@ -222,6 +243,9 @@ class ContactEngine:
         self.hist = np.zeros((0, nh))
         self.keys = np.zeros(0, np.int64)
         self.excluded = np.zeros(0, bool)
+        self.ov0 = np.zeros(0)  # reference overlap of each listed pair (m)
+        self.ref_keys = np.zeros(0, np.int64)
+        self.ref_overlap = np.zeros(0)
         self.wp = np.zeros(0, np.int64)
         self.wk = np.zeros(0, np.int64)
         self.whist = np.zeros((0, nh))
@@ -246,6 +270,12 @@ class ContactEngine:
         law.check_materials(st.material, "particle material")
         self.loops = loops_for(law.kernel())
         self.bond_laws = [b for b in sim.bond_laws if getattr(b, "excludes_contact", True)]
+        ri = np.asarray(getattr(sim, "overlap_ref_i", np.zeros(0, np.int64)), np.int64)
+        rj = np.asarray(getattr(sim, "overlap_ref_j", np.zeros(0, np.int64)), np.int64)
+        rv = np.asarray(getattr(sim, "overlap_ref", np.zeros(0)), float)
+        rk = np.minimum(ri, rj) * st.n + np.maximum(ri, rj)
+        order = np.argsort(rk, kind="stable")
+        self.ref_keys, self.ref_overlap = rk[order], rv[order]
         if self._n != st.n:
             self._n = st.n
             self.keys = np.zeros(0, np.int64)
@@ -326,6 +356,7 @@ class ContactEngine:
         hist = np.zeros((ci.size, self.nh))
         _remap(self.keys, self.hist, keys, hist)
         self.ci, self.cj, self.keys, self.hist = ci, cj, keys, hist
+        self.ov0 = _lookup(self.ref_keys, self.ref_overlap, keys)
         # walls
         pp_, pk_ = plane_candidates(st.pos, st.radius, skin, self.plane_pt, self.plane_n)
         tp, tt = triangle_candidates(st.pos, st.radius, skin, self.verts, self.faces,
@@ -389,7 +420,7 @@ class ContactEngine:
         m = self.ci.size
         par = m + self.wp.size >= PARALLEL_CONTACTS
         pp = self.loops["pp"][1 if par else 0]
-        pp(self.ci, self.cj, self.excluded, st.pos, st.vel, st.omega, st.radius, st.mass,
+        pp(self.ci, self.cj, self.excluded, self.ov0, st.pos, st.vel, st.omega, st.radius, st.mass,
            st.material, self.nmat, self.params, self.hist, dt, self.out, self.overlap)
         if self.wp.size:
             # serial: numba 0.68 fails to compile the parallel wall loop (parfor array

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numba as nb
 
 from dem.contacts.timoshenko import _E1, _break, _failure_mode, _write_out
+from dem.jit import serial_and_parallel
 from dem.quaternion import (
     norm,
     qconj,
@@ -76,5 +77,4 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
     return nbroken
 
 
-corot_serial_v0 = nb.njit(cache=True)(_corotational_impl)
-corot_parallel_v0 = nb.njit(cache=True, parallel=True)(_corotational_impl)
+corot_serial_v0, corot_parallel_v0 = serial_and_parallel(_corotational_impl)

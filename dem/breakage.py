@@ -25,9 +25,11 @@ class BreakageLog:
         self._chunks: list[np.ndarray] = []
         self.n = 0
 
-    def record(self, sim, law) -> int:
-        """Log the bonds of ``law`` that broke in the current step; return how many."""
-        idx = np.flatnonzero(law.break_step == sim.step_count)
+    def record(self, sim, law, idx: np.ndarray | None = None) -> int:
+        """Log the bonds of ``law`` that broke in the current step (their indices ``idx``,
+        found from ``law.break_step`` when not given); return how many."""
+        if idx is None:
+            idx = np.flatnonzero(law.break_step == sim.step_count)
         if idx.size == 0:
             return 0
         st = sim.state

@@ -63,7 +63,7 @@ def _corot_energy(bi, bj, pos, quat, L0, k, qea, qeb, bowing, mask):
 def _complementary_energy(law: TimoshenkoBond) -> float:
     """Elastic energy (J) of TBBM bonds from their local end forces (any formulation): with
     end A clamped, the end-B loads of each plane against the 2x2 stiffness of end B."""
-    f = law.floc[law.intact]
+    f = law.local_forces()[law.intact]
     k = law.k[law.intact]
     kax, kto, k1, k2, k3 = k[:, 0], k[:, 1], k[:, 2], k[:, 3], k[:, 4]
     det = k1 * k3 - k2 * k2

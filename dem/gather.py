@@ -10,6 +10,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from .jit import serial_and_parallel
+
 
 def build_csr(i: np.ndarray, j: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """CSR index: for particle ``p`` the entries ``ent[ptr[p]:ptr[p+1]]`` are ``2 b + end``."""
@@ -50,8 +52,7 @@ def _gather_impl(ptr, ent, out, force, torque):
         torque[p, 2] += mz
 
 
-gather_serial = nb.njit(cache=True)(_gather_impl)
-gather_parallel = nb.njit(cache=True, parallel=True)(_gather_impl)
+gather_serial, gather_parallel = serial_and_parallel(_gather_impl)
 
 
 def gather(ptr, ent, out, force, torque, parallel: bool) -> None:

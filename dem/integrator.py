@@ -15,6 +15,7 @@ import math
 
 import numba as nb
 
+from .jit import serial_and_parallel
 from .quaternion import qexp, qmul, qnormalize
 
 
@@ -68,8 +69,7 @@ def _leapfrog_impl(pos, vel, omega, quat, force, torque, inv_mass, inv_inertia, 
     return vmax2, nonfinite
 
 
-leapfrog_serial = nb.njit(cache=True)(_leapfrog_impl)
-leapfrog_parallel = nb.njit(cache=True, parallel=True)(_leapfrog_impl)
+leapfrog_serial, leapfrog_parallel = serial_and_parallel(_leapfrog_impl)
 
 
 @nb.njit(cache=True)

@@ -355,10 +355,11 @@ class Simulation:
     def on_bonds_broken(self, law, count: int) -> None:
         """Hook called by the bond stage when bonds break: log them, and let the contact
         laws treat the freed pairs in this same step (breakage hands over to contact)."""
-        self.breakage.record(self, law)
+        idx = np.flatnonzero(law.break_step == self.step_count)
+        self.breakage.record(self, law, idx)
         for c in self.contact_laws:
             if hasattr(c, "bonds_broken"):
-                c.bonds_broken(self, law)
+                c.bonds_broken(self, law, idx)
 
     def particle_damage(self) -> np.ndarray:
         """Damage ``D_m = 1 - B/B0`` per particle (NaN where a particle never had bonds)."""

@@ -1,17 +1,14 @@
 """The engine around the bond law: pipeline assembly, integration, loads, supports, errors."""
 
-import importlib.util
-from pathlib import Path
 
 import numba
 import numpy as np
 import pytest
+from _examples import load_example
 
 import dem
 from dem.gather import build_csr, gather
 from dem.structures import line
-
-EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 def _cantilever(n=5, **kw):
@@ -150,9 +147,7 @@ def test_bad_input_names_parameter_value_and_range(make, message):
 
 
 def test_user_bond_law_plugs_in_at_compiled_speed():
-    spec = importlib.util.spec_from_file_location("user_bond_law", EXAMPLES / "user_bond_law.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = load_example("user_bond_law")
     assert isinstance(mod.axial_spring_kernel, numba.core.registry.CPUDispatcher)
     sim, law = mod.hanging_chain()
     sim.run_until_static(1e-9)

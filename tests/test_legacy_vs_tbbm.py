@@ -2,21 +2,15 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
-from pathlib import Path
 
 import pytest
-
-_PATH = Path(__file__).resolve().parents[1] / "examples" / "legacy_vs_tbbm.py"
+from _examples import load_example
 
 
 @pytest.fixture(scope="module")
 def ex():
-    spec = importlib.util.spec_from_file_location("legacy_vs_tbbm", _PATH)
-    m = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(m)
-    return m
+    return load_example("legacy_vs_tbbm")
 
 
 def test_case_a_edem_agrees_where_calibrated_and_departs_in_bending(ex):

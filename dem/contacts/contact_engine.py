@@ -62,9 +62,11 @@ def _inward_normal(verts, faces, t):
 def _make_loops(kernel):
     """Compile (once per kernel and process) the pair and wall loops around ``kernel``."""
 
-    def pp_loop(ci, cj, excluded, ov0, pos, vel, omega, radius, mass, material, nmat, params,
+    def pp_loop(active, ci, cj, ov0, pos, vel, omega, radius, mass, material, nmat, params,
                 hist, dt, out, overlap_out):
-        for b in nb.prange(ci.shape[0]):
+        touching = 0
+        for a in nb.prange(active.shape[0]):
+            b = active[a]
             i = ci[b]
             j = cj[b]
             dx = pos[j, 0] - pos[i, 0]
@@ -75,7 +77,7 @@ def _make_loops(kernel):
             rj = radius[j]
             ov = ri + rj - dist
             oe = ov - ov0[b]  # effective overlap: the law's delta - delta_0
-            if excluded[b] or not oe > 0.0 or dist == 0.0:
+            if not oe > 0.0 or dist == 0.0:
                 for k in range(hist.shape[1]):
                     hist[b, k] = 0.0
                 for k in range(12):
@@ -107,11 +109,14 @@ def _make_loops(kernel):
                 out[b, 6 + k] = -fi[k]
                 out[b, 9 + k] = mj[k] + tj[k]
             overlap_out[b] = oe
+            touching += 1
+        return touching
 
     def pw_loop(wp, wk, npl, plane_pt, plane_n, verts, faces, face_edges, edge_ptr,
                 edge_tris, vert_ptr, vert_tris, prim_vel, prim_mat, pos, vel, omega, radius,
                 mass, material, nmat, params, hist, dt, out, row0, cpoint, overlap_out):
         zero = (0.0, 0.0, 0.0)
+        touching = 0
         for b in nb.prange(wp.shape[0]):
             p = wp[b]
             k = wk[b]
@@ -166,6 +171,8 @@ def _make_loops(kernel):
                 out[row0 + b, 9 + m] = 0.0
                 cpoint[b, m] = x[m] + arm * n[m]
             overlap_out[b] = ov
+            touching += 1
+        return touching
 
     return {
         "pp": (nb.njit(pp_loop), nb.njit(parallel=True)(pp_loop)),
@@ -200,6 +207,29 @@ def _wall_totals(wk, prim_wall, out, row0, cpoint, overlap, ref, force, torque, 
         if overlap[b] > maxov[w]:
             maxov[w] = overlap[b]
         count[w] += 1
+
+
+@nb.njit(cache=True)
+def _scatter_touching(active, ci, cj, overlap, wp, woverlap, out, row0, force, torque):
+    """Add the loads of touching contacts only (serial, so race-free): the cheaper
+    gather when few of the listed pairs touch, as in a bonded specimen whose list is
+    mostly bonded neighbours."""
+    for a in range(active.shape[0]):
+        b = active[a]
+        if overlap[b] > 0.0:
+            i = ci[b]
+            j = cj[b]
+            for k in range(3):
+                force[i, k] += out[b, k]
+                torque[i, k] += out[b, 3 + k]
+                force[j, k] += out[b, 6 + k]
+                torque[j, k] += out[b, 9 + k]
+    for b in range(wp.shape[0]):
+        if woverlap[b] > 0.0:
+            p = wp[b]
+            for k in range(3):
+                force[p, k] += out[row0 + b, k]
+                torque[p, k] += out[row0 + b, 3 + k]
 
 
 def _csr_rows(ends: np.ndarray, codes: np.ndarray, n: int):
@@ -243,6 +273,7 @@ class ContactEngine:
         self.hist = np.zeros((0, nh))
         self.keys = np.zeros(0, np.int64)
         self.excluded = np.zeros(0, bool)
+        self.active = np.zeros(0, np.int64)  # listed pairs not joined by an intact bond
         self.ov0 = np.zeros(0)  # reference overlap of each listed pair (m)
         self.ref_keys = np.zeros(0, np.int64)
         self.ref_overlap = np.zeros(0)
@@ -383,6 +414,8 @@ class ContactEngine:
         self.n_rebuilds += 1
 
     def _update_exclusion(self, n: int) -> None:
+        """Exclude every listed pair an intact bond joins; the contact loop runs over the
+        others (``active``) only, and excluded pairs keep zero loads and history."""
         ex = np.zeros(self.ci.size, bool)
         if self.bond_laws and ex.size:
             bk = [np.minimum(b.i, b.j)[b.intact] * n + np.maximum(b.i, b.j)[b.intact]
@@ -392,11 +425,33 @@ class ContactEngine:
                 pos = np.minimum(np.searchsorted(bk, self.keys), bk.size - 1)
                 ex = bk[pos] == self.keys
         self.excluded = ex
+        self.active = np.flatnonzero(~ex)
+        m = self.ci.size
+        self.out[:m][ex] = 0.0
+        self.hist[ex] = 0.0
+        self.overlap[ex] = 0.0
         self._exclusion_dirty = False
 
-    def bonds_broken(self) -> None:
-        """Bonds broke this step: the pairs they joined may now touch through the law."""
-        self._exclusion_dirty = True
+    def bonds_broken(self, law=None, bonds: np.ndarray | None = None, n: int = 0) -> None:
+        """Bonds broke this step: the pairs they joined may now touch through the law.
+
+        Given the law and the indices of its ``bonds`` that broke (``n`` particles), only
+        those pairs are released (a binary search each); otherwise the exclusion is
+        rebuilt from every intact bond before the next contact step."""
+        single = len(self.bond_laws) == 1 and law is self.bond_laws[0]
+        if bonds is None or self._exclusion_dirty or not single or self.keys.size == 0:
+            if law is None or any(b is law for b in self.bond_laws):
+                self._exclusion_dirty = True
+            return
+        bonds = np.asarray(bonds, np.int64)
+        i, j = law.i[bonds], law.j[bonds]
+        keys = np.minimum(i, j) * n + np.maximum(i, j)
+        pos = np.minimum(np.searchsorted(self.keys, keys), self.keys.size - 1)
+        new = pos[self.keys[pos] == keys]
+        new = new[self.excluded[new]]
+        if new.size:
+            self.excluded[new] = False
+            self.active = np.union1d(self.active, new)
 
     # ------------------------------------------------------------------ step
     def step(self, sim) -> None:
@@ -420,18 +475,24 @@ class ContactEngine:
         m = self.ci.size
         par = m + self.wp.size >= PARALLEL_CONTACTS
         pp = self.loops["pp"][1 if par else 0]
-        pp(self.ci, self.cj, self.excluded, self.ov0, st.pos, st.vel, st.omega, st.radius, st.mass,
-           st.material, self.nmat, self.params, self.hist, dt, self.out, self.overlap)
+        touching = pp(self.active, self.ci, self.cj, self.ov0, st.pos, st.vel, st.omega,
+                      st.radius, st.mass, st.material, self.nmat, self.params, self.hist, dt,
+                      self.out, self.overlap)
         if self.wp.size:
             # serial: numba 0.68 fails to compile the parallel wall loop (parfor array
             # analysis on closest_on_tri's tuples); wall contacts are few anyway
             pw = self.loops["pw"][0]
-            pw(self.wp, self.wk, self.npl, self.plane_pt, self.plane_n, self.verts, self.faces,
-               self.face_edges, self.edge_ptr, self.edge_tris, self.vert_ptr, self.vert_tris,
-               self.prim_vel, self.prim_mat, st.pos, st.vel, st.omega, st.radius, st.mass,
-               st.material, self.nmat, self.params, self.whist, dt, self.out, m,
-               self.wcpoint, self.woverlap)
-        gather(self.ptr, self.ent, self.out, st.force, st.torque, st.n >= 4096)
+            touching += pw(self.wp, self.wk, self.npl, self.plane_pt, self.plane_n,
+                           self.verts, self.faces, self.face_edges, self.edge_ptr,
+                           self.edge_tris, self.vert_ptr, self.vert_tris, self.prim_vel,
+                           self.prim_mat, st.pos, st.vel, st.omega, st.radius, st.mass,
+                           st.material, self.nmat, self.params, self.whist, dt, self.out, m,
+                           self.wcpoint, self.woverlap)
+        if 4 * touching < self.ent.size:  # few touch: add those alone
+            _scatter_touching(self.active, self.ci, self.cj, self.overlap, self.wp,
+                              self.woverlap, self.out, m, st.force, st.torque)
+        else:
+            gather(self.ptr, self.ent, self.out, st.force, st.torque, st.n >= 4096)
         if self.wall_list:
             self.wall_F.fill(0.0)
             self.wall_M.fill(0.0)

@@ -36,6 +36,7 @@ import numba as nb
 import numpy as np
 
 from ..errors import InputError
+from ..jit import serial_and_parallel
 from ..validation import check_positive, check_range
 from .base import BondedLaw
 
@@ -129,8 +130,7 @@ def _edem_impl(bi, bj, pos, vel, omega, radius, dt, area, polar, rb, kn, kt, sma
     return nbroken
 
 
-_edem_serial = nb.njit(cache=True)(_edem_impl)
-_edem_parallel = nb.njit(cache=True, parallel=True)(_edem_impl)
+_edem_serial, _edem_parallel = serial_and_parallel(_edem_impl)
 
 
 class EdemBond(BondedLaw):

@@ -98,10 +98,11 @@ class NonBondedLaw(ABC):
     def stages(self, sim) -> list[Stage]:
         return [ContactStage(self)]
 
-    def bonds_broken(self, sim, bond_law) -> None:
-        """Called when bonds break: their pairs may touch through this law from this step."""
+    def bonds_broken(self, sim, bond_law, bonds: np.ndarray | None = None) -> None:
+        """Called when bonds break: their pairs may touch through this law from this step.
+        ``bonds``: indices into ``bond_law`` of those that broke (None: unknown)."""
         if self._engine is not None:
-            self._engine.bonds_broken()
+            self._engine.bonds_broken(bond_law, bonds, sim.state.n)
 
     # ------------------------------------------------------------------ queries
     def contacts(self):

@@ -25,6 +25,7 @@ import weakref
 import numba as nb
 import numpy as np
 
+from ..jit import serial_and_parallel
 from ..quaternion import (
     norm,
     qconj,
@@ -388,63 +389,72 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
     return nbroken
 
 
+@nb.njit(cache=True)
+def _incremental_bond(b, bi, bj, pos, omega, dt, L0, k, geom, strength, tau_factor, qf,
+                      fresh, intact, modes, break_step, step, floc, out):
+    """One intact bond of the incremental kernel; returns 1 if it broke. A separate
+    compiled function, so the parallel driver's loop body stays opaque to numba's parfor
+    array analysis (which fails on the inlined tuple code)."""
+    a = bi[b]
+    c = bj[b]
+    q = (qf[b, 0], qf[b, 1], qf[b, 2], qf[b, 3])
+    chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
+    l = norm(chord)
+    xnew = scale(chord, 1.0 / l)
+    f = floc[b]
+    kax, kto, k1, k2, k3, k4 = k[b, 0], k[b, 1], k[b, 2], k[b, 3], k[b, 4], k[b, 5]
+    # carry the frame: smallest rotation old axis -> new axis, then the mean axial spin
+    qal = qfrom_two_vectors(qrotate(q, _E1), xnew)
+    qn = qmul(qal, q)
+    if fresh[b]:
+        fresh[b] = False
+    else:
+        wa = (omega[a, 0] * dt, omega[a, 1] * dt, omega[a, 2] * dt)
+        wb = (omega[c, 0] * dt, omega[c, 1] * dt, omega[c, 2] * dt)
+        spin = 0.5 * ((wa[0] + wb[0]) * xnew[0] + (wa[1] + wb[1]) * xnew[1]
+                      + (wa[2] + wb[2]) * xnew[2])
+        if spin != 0.0:
+            qn = qmul(qexp(scale(xnew, spin)), qn)
+        # increments are expressed in the mid-step frame (second-order objective)
+        qmid = qnormalize(qmul(_qsqrt(qmul(qn, qconj(q))), q))
+        ta = qrotate_inv(qmid, wa)
+        tb = qrotate_inv(qmid, wb)
+        # the relative transverse displacement is the exact chord rotation psi times L0,
+        # so a rigid rotation bends nothing, whatever the step or the stretch
+        psi = qrotate_inv(qmid, _qlog_general(qal))
+        dy = -L0[b] * psi[2]  # d_ay - d_by
+        dz = L0[b] * psi[1]  # d_az - d_bz
+        f[1] += k1 * dy + k2 * (ta[2] + tb[2])
+        f[5] += k2 * dy + k3 * ta[2] + k4 * tb[2]
+        f[11] += k2 * dy + k4 * ta[2] + k3 * tb[2]
+        f[2] += k1 * dz - k2 * (ta[1] + tb[1])
+        f[4] += -k2 * dz + k3 * ta[1] + k4 * tb[1]
+        f[10] += -k2 * dz + k4 * ta[1] + k3 * tb[1]
+        f[3] += kto * (ta[0] - tb[0])
+    f[6] = kax * (l - L0[b])
+    f[0] = -f[6]
+    f[7] = -f[1]
+    f[8] = -f[2]
+    f[9] = -f[3]
+    q = qnormalize(qn)
+    for m in range(4):
+        qf[b, m] = q[m]
+    mode = _failure_mode(f, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3], tau_factor,
+                         strength[b, 0], strength[b, 1], strength[b, 2])
+    if mode:
+        return _break(b, mode, intact, modes, break_step, step, out, floc)
+    _write_out(out, b, q, f)
+    return 0
+
+
 def _incremental_impl(bi, bj, pos, omega, dt, L0, k, geom, strength, tau_factor, qf,
                       fresh, intact, modes, break_step, step, floc, out):
-    nbond = bi.shape[0]
     nbroken = 0
-    for b in nb.prange(nbond):
-        if not intact[b]:
-            continue
-        a = bi[b]
-        c = bj[b]
-        q = (qf[b, 0], qf[b, 1], qf[b, 2], qf[b, 3])
-        chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
-        l = norm(chord)
-        xnew = scale(chord, 1.0 / l)
-        f = floc[b]
-        kax, kto, k1, k2, k3, k4 = k[b, 0], k[b, 1], k[b, 2], k[b, 3], k[b, 4], k[b, 5]
-        # carry the frame: smallest rotation old axis -> new axis, then the mean axial spin
-        qal = qfrom_two_vectors(qrotate(q, _E1), xnew)
-        qn = qmul(qal, q)
-        if fresh[b]:
-            fresh[b] = False
-        else:
-            wa = (omega[a, 0] * dt, omega[a, 1] * dt, omega[a, 2] * dt)
-            wb = (omega[c, 0] * dt, omega[c, 1] * dt, omega[c, 2] * dt)
-            spin = 0.5 * ((wa[0] + wb[0]) * xnew[0] + (wa[1] + wb[1]) * xnew[1]
-                          + (wa[2] + wb[2]) * xnew[2])
-            if spin != 0.0:
-                qn = qmul(qexp(scale(xnew, spin)), qn)
-            # increments are expressed in the mid-step frame (second-order objective)
-            qmid = qnormalize(qmul(_qsqrt(qmul(qn, qconj(q))), q))
-            ta = qrotate_inv(qmid, wa)
-            tb = qrotate_inv(qmid, wb)
-            # the relative transverse displacement is the exact chord rotation psi times L0,
-            # so a rigid rotation bends nothing, whatever the step or the stretch
-            psi = qrotate_inv(qmid, _qlog_general(qal))
-            dy = -L0[b] * psi[2]  # d_ay - d_by
-            dz = L0[b] * psi[1]  # d_az - d_bz
-            f[1] += k1 * dy + k2 * (ta[2] + tb[2])
-            f[5] += k2 * dy + k3 * ta[2] + k4 * tb[2]
-            f[11] += k2 * dy + k4 * ta[2] + k3 * tb[2]
-            f[2] += k1 * dz - k2 * (ta[1] + tb[1])
-            f[4] += -k2 * dz + k3 * ta[1] + k4 * tb[1]
-            f[10] += -k2 * dz + k4 * ta[1] + k3 * tb[1]
-            f[3] += kto * (ta[0] - tb[0])
-        f[6] = kax * (l - L0[b])
-        f[0] = -f[6]
-        f[7] = -f[1]
-        f[8] = -f[2]
-        f[9] = -f[3]
-        q = qnormalize(qn)
-        for m in range(4):
-            qf[b, m] = q[m]
-        mode = _failure_mode(f, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3], tau_factor,
-                             strength[b, 0], strength[b, 1], strength[b, 2])
-        if mode:
-            nbroken += _break(b, mode, intact, modes, break_step, step, out, floc)
-            continue
-        _write_out(out, b, q, f)
+    for b in nb.prange(bi.shape[0]):
+        if intact[b]:
+            nbroken += _incremental_bond(b, bi, bj, pos, omega, dt, L0, k, geom, strength,
+                                         tau_factor, qf, fresh, intact, modes, break_step,
+                                         step, floc, out)
     return nbroken
 
 
@@ -466,10 +476,9 @@ def _corot_local_forces(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qe
 
 # error_model="numpy": a float division by zero gives inf/nan (caught by the integrator's
 # non-finite check) instead of a Python exception test on every division
-_corot_serial = nb.njit(cache=True, error_model="numpy")(_corotational_impl)
-_corot_parallel = nb.njit(cache=True, parallel=True, error_model="numpy")(_corotational_impl)
-_incr_serial = nb.njit(cache=True)(_incremental_impl)
-_incr_parallel = nb.njit(cache=True, parallel=True)(_incremental_impl)
+_corot_serial, _corot_parallel = serial_and_parallel(_corotational_impl,
+                                                     error_model="numpy")
+_incr_serial, _incr_parallel = serial_and_parallel(_incremental_impl)
 
 #: the state each law without stored local forces last computed on (kept outside the law so
 #: that snapshots, which walk a law's attributes, see only its arrays)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from ..jit import serial_and_parallel
 from .detection.cell_list import bin_particles, grid_for
 from .geometry import closest_on_tri
 
@@ -47,8 +48,7 @@ def _tri_pass(pos, radius, skin, rmax, verts, faces, lo, cell, dims, order, star
             offsets[t] = cnt
 
 
-_tri_serial = nb.njit(cache=True)(_tri_pass)
-_tri_parallel = nb.njit(cache=True, parallel=True)(_tri_pass)
+_tri_serial, _tri_parallel = serial_and_parallel(_tri_pass)
 
 
 def triangle_candidates(pos, radius, skin, verts, faces, parallel=False):

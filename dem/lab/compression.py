@@ -71,7 +71,8 @@ def bond_law(mat: BondedMaterial) -> TimoshenkoBond:
     return TimoshenkoBond(mat.E_b, mat.nu_b, radius_multiplier=mat.lam,
                           strength=(mat.S_C, mat.S_T, mat.S_S),
                           cov=(mat.cov_C, mat.cov_T, mat.cov_S), seed=int(mat.seed),
-                          formulation=mat.formulation)
+                          formulation=mat.formulation,
+                          store_local_forces=mat.formulation == "incremental")
 
 
 def floor_strengths(law: TimoshenkoBond, floor: float = 1e-3) -> int:

@@ -15,21 +15,31 @@ import numba as nb
 import numpy as np
 
 from ...errors import InputError
+from ...jit import serial_and_parallel
 from ...validation import check_range
 
 
-@nb.njit(cache=True)
-def max_displacement2(pos, ref) -> float:
-    """Largest squared displacement (m^2) of any particle from ``ref``; inf on NaN."""
+def _max_displacement2(pos, ref):
     m = 0.0
-    for p in range(pos.shape[0]):
+    bad = 0
+    for p in nb.prange(pos.shape[0]):
         dx = pos[p, 0] - ref[p, 0]
         dy = pos[p, 1] - ref[p, 1]
         dz = pos[p, 2] - ref[p, 2]
         d2 = dx * dx + dy * dy + dz * dz
-        if not d2 <= m:  # also catches NaN
-            m = d2 if d2 == d2 else np.inf
-    return m
+        if d2 == d2:
+            m = max(m, d2)
+        else:
+            bad += 1
+    return np.inf if bad else m
+
+
+_max_d2_serial, _max_d2_parallel = serial_and_parallel(_max_displacement2)
+
+
+def max_displacement2(pos: np.ndarray, ref: np.ndarray) -> float:
+    """Largest squared displacement (m^2) of any particle from ``ref``; inf on NaN."""
+    return (_max_d2_parallel if pos.shape[0] >= 8192 else _max_d2_serial)(pos, ref)
 
 
 def brute_force_pairs(pos: np.ndarray, radius: np.ndarray, skin: float = 0.0) -> np.ndarray:

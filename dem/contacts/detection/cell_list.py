@@ -13,6 +13,7 @@ import math
 import numba as nb
 import numpy as np
 
+from ...jit import serial_and_parallel
 from .base import Detector
 
 
@@ -76,8 +77,7 @@ def _pair_pass(pos, radius, skin, coords, order, start, dims, offsets, pairs, fi
             offsets[p] = cnt
 
 
-_pass_serial = nb.njit(cache=True)(_pair_pass)
-_pass_parallel = nb.njit(cache=True, parallel=True)(_pair_pass)
+_pass_serial, _pass_parallel = serial_and_parallel(_pair_pass)
 
 
 def grid_for(pos: np.ndarray, cutoff: float, max_cells: int):

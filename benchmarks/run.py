@@ -16,7 +16,8 @@ accuracy   run time against error for the cantilever (dt factor, particles,
            formulation) and TBBM against the legacy EDEM bond
 stability  time-step factor at which each reference scene goes unstable
 energy     energy balance of damped and undamped runs
-compress   the compression scene (issue 4): ms per step, peak memory, extrapolation
+compress   the compression scene on the 50 x 100 mm specimen: ms per step, peak memory
+reference  the reference cylinder crushed to a strain of 0.0025: wall time, peak memory
 """
 
 from __future__ import annotations
@@ -403,10 +404,56 @@ print(json.dumps({"particles": spec.n, "steps": res.info["steps"],
     return out
 
 
+def bench_reference(quick: bool) -> dict:
+    """The reference cylinder itself (case G, 100 x 200 mm, dt 1e-7 s) crushed to a strain
+    of 0.0025 with two threads in a fresh process, no recording: measured wall time, the
+    step cost per 2,500-step stretch (it rises as bonds break and contacts form), and the
+    process's peak memory. ``quick`` stops at 0.0004."""
+    strain = 0.0004 if quick else 0.0025
+    code = """
+import json, resource, sys, time
+from dem.lab.reference import default_cache
+from dem.lab.specimens import reference_cylinder
+from dem.lab.parameters import BondedMaterial
+from dem.lab.compression import CompressionTest
+t0 = time.perf_counter()
+spec = reference_cylinder(seed=1, cache=default_cache(), verbose=False)
+test = CompressionTest(spec, BondedMaterial.reference(dt=1e-7))
+setup = time.perf_counter() - t0
+sim, mon = test.sim, test.monitor
+mon(sim)
+stretches, t1 = [], time.perf_counter()
+while mon.last["strain"] < float(sys.argv[1]):
+    t = time.perf_counter()
+    sim.run(2500)
+    stretches.append(round(1e3 * (time.perf_counter() - t) / 2500, 2))
+run = time.perf_counter() - t1
+print(json.dumps({"particles": spec.n, "bonds": test.n_bonds0, "steps": sim.step_count,
+  "strain": mon.last["strain"], "stress_MPa": mon.last["stress"] / 1e6,
+  "broken_pct": 100 * (1 - mon.last["bonds_intact"] / test.n_bonds0),
+  "setup_s": setup, "run_s": run, "ms_per_step": 1e3 * run / sim.step_count,
+  "ms_per_step_by_2500": stretches, "describe": test.describe(),
+  "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+"""
+    env = dict(os.environ, NUMBA_NUM_THREADS="2")
+    p = subprocess.run([sys.executable, "-c", code, str(strain)], capture_output=True,
+                       text=True, timeout=3600, cwd=HERE.parent, env=env)
+    line = [x for x in p.stdout.splitlines() if x.startswith("{")]
+    if not line:
+        return {"skipped": p.stderr[-600:]}
+    r = json.loads(line[-1])
+    desc = r.pop("describe")
+    r["threads"] = 2
+    r["target_s"] = 120.0
+    r["lammps_2_ranks_ms_per_step"] = 8.6
+    return {"rows": [r], "describe": "; ".join(desc)}
+
+
 SECTIONS = {"kernel": bench_kernel, "small": bench_small, "contacts": bench_contacts,
             "scaling": bench_scaling,
             "skip": bench_skip, "accuracy": bench_accuracy, "stability": bench_stability,
-            "energy": bench_energy, "compress": bench_compress}
+            "energy": bench_energy, "compress": bench_compress,
+            "reference": bench_reference}
 
 
 # ----------------------------------------------------------------------------- report

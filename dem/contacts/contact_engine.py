@@ -451,7 +451,8 @@ class ContactEngine:
         new = new[self.excluded[new]]
         if new.size:
             self.excluded[new] = False
-            self.active = np.union1d(self.active, new)
+            new = np.unique(new)  # a handful: merge into the sorted list without a hash
+            self.active = np.insert(self.active, np.searchsorted(self.active, new), new)
 
     # ------------------------------------------------------------------ step
     def step(self, sim) -> None:
@@ -473,7 +474,7 @@ class ContactEngine:
             self._update_exclusion(st.n)
         dt = sim.dt
         m = self.ci.size
-        par = m + self.wp.size >= PARALLEL_CONTACTS
+        par = self.active.size + self.wp.size >= PARALLEL_CONTACTS
         pp = self.loops["pp"][1 if par else 0]
         touching = pp(self.active, self.ci, self.cj, self.ov0, st.pos, st.vel, st.omega,
                       st.radius, st.mass, st.material, self.nmat, self.params, self.hist, dt,

@@ -18,6 +18,7 @@ stability  time-step factor at which each reference scene goes unstable
 energy     energy balance of damped and undamped runs
 compress   the compression scene on the 50 x 100 mm specimen: ms per step, peak memory
 reference  the reference cylinder crushed to a strain of 0.0025: wall time, peak memory
+compress_accuracy  run time against error of the compression test (time step, formulation)
 """
 
 from __future__ import annotations
@@ -248,6 +249,41 @@ def bench_accuracy(quick: bool) -> dict:
     return {"rows": rows, "reference": "linear Timoshenko theory, tip load 1 kN"}
 
 
+def bench_compress_accuracy(quick: bool) -> dict:
+    """Run time against error on the compression test (50 x 100 mm, strength seed 0):
+    f_c, eps_c and E_c(0.4) at several time steps and both TBBM formulations, each run to
+    0.8 f_c past the peak, against the run at the smallest step (the converged
+    reference). Serial (one thread), so the wall times compare."""
+    from dem.lab.compression import CompressionTest
+    from dem.lab.parameters import BondedMaterial
+    from dem.lab.reference import default_cache
+    from dem.lab.specimens import small_cylinder
+    from dem.lab.stopping import StopCriteria
+
+    spec = small_cylinder(seed=1, cache=default_cache())
+    runs = [(5e-8, "corotational"), (1e-7, "corotational"), (2e-7, "corotational"),
+            (3e-7, "corotational"), (2e-7, "incremental")]
+    if quick:
+        runs = [(1e-7, "corotational"), (2e-7, "corotational"), (2e-7, "incremental")]
+    numba.set_num_threads(1)
+    rows = []
+    for dt, form in runs:
+        test = CompressionTest(spec, BondedMaterial.reference(dt=dt, formulation=form))
+        t = time.perf_counter()
+        res = test.run(StopCriteria(post_peak=0.8, max_strain=0.004))
+        b = res.bulk
+        rows.append({"dt_s": dt, "formulation": form, "steps": res.info["steps"],
+                     "wall_s": time.perf_counter() - t, "f_c_MPa": b.f_c / 1e6,
+                     "eps_c": b.eps_c, "E_c04_GPa": b.E_c04 / 1e9})
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    ref = rows[0]
+    for r in rows:
+        for k in ("f_c_MPa", "eps_c", "E_c04_GPa"):
+            r[f"{k.split('_')[0]}_{k.split('_')[1]}_rel_error"] = abs(r[k] / ref[k] - 1)
+    return {"rows": rows, "reference": f"the run at dt = {ref['dt_s']:g} s, "
+            f"{ref['formulation']}", "particles": spec.n}
+
+
 # ----------------------------------------------------------------------------- stability
 def _scenes():
     from dem.verification import beams, portal, ring
@@ -453,7 +489,7 @@ SECTIONS = {"kernel": bench_kernel, "small": bench_small, "contacts": bench_cont
             "scaling": bench_scaling,
             "skip": bench_skip, "accuracy": bench_accuracy, "stability": bench_stability,
             "energy": bench_energy, "compress": bench_compress,
-            "reference": bench_reference}
+            "reference": bench_reference, "compress_accuracy": bench_compress_accuracy}
 
 
 # ----------------------------------------------------------------------------- report

@@ -14,8 +14,12 @@
    ``limit`` (the largest overlap stays above it, or stops falling), the particles
    above it that are the most crowded among their overlapping neighbours are
    removed. Crowding is the sum of ``delta / (r_i + r_j)`` over a particle's
-   overlaps: the same term for both partners of a pair, so the choice is not
-   biased by size and the final size distribution stays the imposed one.
+   overlaps: the same term for both partners of a pair. The choice is still not
+   size-neutral: on a 50 x 100 mm cylinder (radii 1.28-3.02 mm, mean 2.15) the first
+   round removes mostly large spheres (mean radius 2.35 mm) and the later rounds
+   mostly small ones (1.6-1.9 mm), so the packing ends with a mean radius of 2.18 mm
+   (2.20 mm at thesis size) and about 5 % fewer particles than the imposed
+   distribution gives at the same porosity.
 4. Once every overlap is under the limit, the limit is lowered by
    ``limit_factor``, step by step, to ``target_overlap`` (2 % of the radius in the
    thesis). The result has no pair overlap above ``target_overlap`` times the

@@ -48,3 +48,48 @@ def test_choose_parameters_reproduces_the_thesis_case_2():
     assert c["S_T"] / 1e6 == pytest.approx(147.7, abs=0.2)
     lo = choose_parameters(10e6, THESIS_RELATIONS, "thesis")
     assert lo["E_b"] / 1e9 == pytest.approx(34.1, abs=0.1)
+
+
+def _fake_runs(calls):
+    """A stand-in for run_materials: a specimen whose E_c(0.4) is E_b / 1.7 lowered by
+    damage that grows with S_T, and whose f_c is 0.33 S_T lowered a little by E_b (both
+    unlike the thesis relations, so the first choice misses)."""
+
+    def run(path, mats, stop, processes=None):
+        calls.append(len(mats))
+        return [{"status": "ok", "E_c(0.4) (GPa)": m.E_b / 1.7e9 * (1 - 0.2 * m.S_T / 200e6),
+                 "f_c (MPa)": 0.33 * m.S_T / 1e6 * (m.E_b / 35e9) ** -0.1,
+                 "eps_c": 0.002, "nu(0.4)": 0.2} for m in mats]
+    return run
+
+
+def test_calibration_reruns_until_both_targets_are_hit(monkeypatch, tmp_path):
+    import dem.lab.calibration as C
+
+    calls = []
+    monkeypatch.setattr(C, "run_materials", _fake_runs(calls))
+    spec = tmp_path / "specimen.npz"
+    first = C.calibrate(str(spec), (10e6, 55e6, 100e6), refine=0, log=lambda s: None)
+    assert max(r["misfit"] for r in first) > 0.05  # the relations alone miss this specimen
+    calls.clear()
+    rows = C.calibrate(str(spec), (10e6, 55e6, 100e6), refine=5, tolerance=0.01,
+                       log=lambda s: None)
+    for r in rows:
+        t, p = r["target"], r["predicted"]
+        assert p["f_c (MPa)"] == pytest.approx(t["f_c"] / 1e6, rel=0.01)
+        assert p["E_c(0.4) (GPa)"] == pytest.approx(t["E_c"] / 1e9, rel=0.01)
+        assert 2 <= r["rounds"] <= 6
+    assert calls[0] == 3 and all(c <= 3 for c in calls[1:])  # only the misses rerun
+
+
+def test_calibration_keeps_a_failed_run_and_rejects_bad_settings(monkeypatch, tmp_path):
+    import dem.lab.calibration as C
+
+    monkeypatch.setattr(C, "run_materials",
+                        lambda path, mats, stop, processes=None: [{"status": "boom"}] * len(mats))
+    rows = C.calibrate(str(tmp_path / "s.npz"), (30e6,), log=lambda s: None)
+    assert rows[0]["predicted"]["status"] == "boom" and rows[0]["rounds"] == 1
+    with pytest.raises(InputError, match="tolerance"):
+        C.calibrate(str(tmp_path / "s.npz"), (30e6,), tolerance=0.0)
+    with pytest.raises(InputError, match="refine"):
+        C.calibrate(str(tmp_path / "s.npz"), (30e6,), refine=-1)

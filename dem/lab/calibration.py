@@ -12,7 +12,9 @@ For a target f_c, the Eurocode gives the target E_c, relation 1 gives E_b, each
 curve of relation 2 is solved for S_T and the two are interpolated linearly in E_b
 (the thesis' "goal seek"). :func:`fit_relations` redoes the sweeps on any specimen,
 since the relations belong to a packing; :func:`calibrate` runs the chosen
-parameters and prints target against predicted as Table 6.6.
+parameters, reruns the targets a run misses by more than a tolerance with E_b and
+S_T scaled by the stiffness and strength ratios, and prints target against
+predicted as Table 6.6.
 """
 
 from __future__ import annotations
@@ -129,25 +131,66 @@ def _as_path(specimen) -> str:
     return str(specimen)
 
 
+def misfit(target: dict, predicted: dict) -> float:
+    """Largest relative error of f_c and E_c(0.4) (inf for a failed run)."""
+    if predicted.get("status") != "ok":
+        return math.inf
+    return max(abs(predicted["f_c (MPa)"] / (target["f_c"] / 1e6) - 1),
+               abs(predicted["E_c(0.4) (GPa)"] / (target["E_c"] / 1e9) - 1))
+
+
+def refine_parameters(target: dict, predicted: dict) -> dict:
+    """Next ``E_b`` and ``S_T`` (Pa) from one run: each scaled by its property's ratio
+    target / predicted (the bulk stiffness is proportional to E_b, thesis Section 5.2,
+    and f_c close to proportional to S_T; the weak cross terms are left to the next
+    round)."""
+    ec = target["E_c"] / 1e9 / predicted["E_c(0.4) (GPa)"]
+    fc = target["f_c"] / 1e6 / predicted["f_c (MPa)"]
+    return {**target, "E_b": target["E_b"] * ec, "S_T": target["S_T"] * fc}
+
+
 def calibrate(specimen, targets_fc=(10e6, 55e6, 100e6), *, relations: Relations =
               THESIS_RELATIONS, convention: str = "thesis", stop: StopCriteria | None = None,
               base: BondedMaterial | None = None, processes: int | None = None,
-              log=print) -> list[dict]:
-    """Choose E_b and S_T for each target f_c (Pa), run them, return Table 6.6's rows."""
+              refine: int = 3, tolerance: float = 0.03, log=print) -> list[dict]:
+    """Choose E_b and S_T for each target f_c (Pa), run them, return Table 6.6's rows.
+
+    The relations give the first choice; then, up to ``refine`` times, every target
+    whose f_c or E_c(0.4) misses by more than ``tolerance`` (relative) is rerun with
+    :func:`refine_parameters` (the thesis' goal seek, checked by a run each time). Each
+    row keeps the best run (``target`` holds the E_b and S_T used, ``rounds`` the runs
+    made for it); ``refine=0`` reports the relations' choice alone."""
+    check_positive("tolerance", tolerance)
+    if int(refine) < 0:
+        raise InputError(f"refine = {refine} must be >= 0 (rounds of reruns)")
     stop = stop or StopCriteria(post_peak=0.7, max_strain=0.006)
     chosen = [choose_parameters(fc, relations, convention) for fc in targets_fc]
     base = base or BondedMaterial.calibration(E_b=35e9, S_T=60e6)
     path = _as_path(specimen)
-    rows = []
-    mats = [base.with_(E_b=c["E_b"], S_T=c["S_T"], S_C=5 * c["S_T"], S_S=c["S_T"])
-            for c in chosen]
-    for c in chosen:
-        log(f"target f_c {c['f_c'] / 1e6:g} MPa: E_b = {c['E_b'] / 1e9:.1f} GPa, "
-            f"S_T = S_S = {c['S_T'] / 1e6:.1f} MPa, S_C = {5 * c['S_T'] / 1e6:.0f} MPa")
-    results = run_materials(path, mats, stop, processes=processes)
-    for c, r in zip(chosen, results):
-        rows.append({"target": c, "predicted": r})
-    return rows
+    best: list[dict | None] = [None] * len(chosen)
+    todo = list(range(len(chosen)))
+    for rnd in range(int(refine) + 1):
+        for k in todo:
+            c = chosen[k]
+            log(f"{'first choice' if rnd == 0 else f'round {rnd}'}: target f_c "
+                f"{c['f_c'] / 1e6:g} MPa: E_b = {c['E_b'] / 1e9:.2f} GPa, S_T = S_S = "
+                f"{c['S_T'] / 1e6:.2f} MPa, S_C = {5 * c['S_T'] / 1e6:.1f} MPa")
+        mats = [base.with_(E_b=chosen[k]["E_b"], S_T=chosen[k]["S_T"],
+                           S_C=5 * chosen[k]["S_T"], S_S=chosen[k]["S_T"]) for k in todo]
+        results = run_materials(path, mats, stop, processes=processes)
+        nxt = []
+        for k, r in zip(todo, results):
+            err = misfit(chosen[k], r)
+            if best[k] is None or err < best[k]["misfit"]:
+                best[k] = {"target": chosen[k], "predicted": r, "misfit": err}
+            best[k]["rounds"] = rnd + 1
+            if err > tolerance and math.isfinite(err):
+                chosen[k] = refine_parameters(chosen[k], r)
+                nxt.append(k)
+        todo = nxt
+        if not todo:
+            break
+    return best
 
 
 def format_table_6_6(rows: list[dict]) -> str:

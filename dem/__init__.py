@@ -15,10 +15,16 @@ Quick start::
 
 import os
 
-# numba's OpenMP threads spin while they wait; on a busy machine (two jobs on two cores)
-# that made a parallel step 4x slower than a serial one. Passive waiting costs nothing
-# when the cores are free. Set OMP_WAIT_POLICY yourself to override.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+# How long numba's OpenMP threads spin before they sleep between parallel loops. A step
+# is several short parallel loops with Python in between: sleeping at once (passive)
+# made every loop wait for a thread to wake, 9.8-11.2 ms per step of the thesis-size
+# compression test on two idle cores against 5.8-6.5 ms with a short spin; spinning for
+# ever (active) made the step slower than passive on a busy machine. A short spin
+# (GOMP_SPINCOUNT 30000) was the fastest of the three with the cores idle and with two
+# other busy processes. It must be set before numba starts its threads; set
+# OMP_WAIT_POLICY or GOMP_SPINCOUNT yourself to override.
+if "OMP_WAIT_POLICY" not in os.environ:
+    os.environ.setdefault("GOMP_SPINCOUNT", "30000")
 
 from .contacts import BondedLaw, TimoshenkoBond  # noqa: E402
 from .errors import DemError, InputError, InstabilityError, NotStaticError, SingularStructureError  # noqa: E402

@@ -390,71 +390,77 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
 
 
 @nb.njit(cache=True)
-def _incremental_bond(b, bi, bj, pos, omega, dt, L0, k, geom, strength, tau_factor, qf,
-                      fresh, intact, modes, break_step, step, floc, out):
-    """One intact bond of the incremental kernel; returns 1 if it broke. A separate
+def _incremental_range(b0, b1, bi, bj, pos, omega, dt, L0, k, geom, strength, tau_factor, qf,
+                       fresh, intact, modes, break_step, step, floc, out):
+    """Bonds ``b0 <= b < b1`` of the incremental kernel; returns how many broke. A separate
     compiled function, so the parallel driver's loop body stays opaque to numba's parfor
     array analysis (which fails on the inlined tuple code)."""
-    a = bi[b]
-    c = bj[b]
-    q = (qf[b, 0], qf[b, 1], qf[b, 2], qf[b, 3])
-    chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
-    l = norm(chord)
-    xnew = scale(chord, 1.0 / l)
-    f = floc[b]
-    kax, kto, k1, k2, k3, k4 = k[b, 0], k[b, 1], k[b, 2], k[b, 3], k[b, 4], k[b, 5]
-    # carry the frame: smallest rotation old axis -> new axis, then the mean axial spin
-    qal = qfrom_two_vectors(qrotate(q, _E1), xnew)
-    qn = qmul(qal, q)
-    if fresh[b]:
-        fresh[b] = False
-    else:
-        wa = (omega[a, 0] * dt, omega[a, 1] * dt, omega[a, 2] * dt)
-        wb = (omega[c, 0] * dt, omega[c, 1] * dt, omega[c, 2] * dt)
-        spin = 0.5 * ((wa[0] + wb[0]) * xnew[0] + (wa[1] + wb[1]) * xnew[1]
-                      + (wa[2] + wb[2]) * xnew[2])
-        if spin != 0.0:
-            qn = qmul(qexp(scale(xnew, spin)), qn)
-        # increments are expressed in the mid-step frame (second-order objective)
-        qmid = qnormalize(qmul(_qsqrt(qmul(qn, qconj(q))), q))
-        ta = qrotate_inv(qmid, wa)
-        tb = qrotate_inv(qmid, wb)
-        # the relative transverse displacement is the exact chord rotation psi times L0,
-        # so a rigid rotation bends nothing, whatever the step or the stretch
-        psi = qrotate_inv(qmid, _qlog_general(qal))
-        dy = -L0[b] * psi[2]  # d_ay - d_by
-        dz = L0[b] * psi[1]  # d_az - d_bz
-        f[1] += k1 * dy + k2 * (ta[2] + tb[2])
-        f[5] += k2 * dy + k3 * ta[2] + k4 * tb[2]
-        f[11] += k2 * dy + k4 * ta[2] + k3 * tb[2]
-        f[2] += k1 * dz - k2 * (ta[1] + tb[1])
-        f[4] += -k2 * dz + k3 * ta[1] + k4 * tb[1]
-        f[10] += -k2 * dz + k4 * ta[1] + k3 * tb[1]
-        f[3] += kto * (ta[0] - tb[0])
-    f[6] = kax * (l - L0[b])
-    f[0] = -f[6]
-    f[7] = -f[1]
-    f[8] = -f[2]
-    f[9] = -f[3]
-    q = qnormalize(qn)
-    for m in range(4):
-        qf[b, m] = q[m]
-    mode = _failure_mode(f, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3], tau_factor,
-                         strength[b, 0], strength[b, 1], strength[b, 2])
-    if mode:
-        return _break(b, mode, intact, modes, break_step, step, out, floc)
-    _write_out(out, b, q, f)
-    return 0
+    nbroken = 0
+    for b in range(b0, b1):
+        if not intact[b]:
+            continue
+        a = bi[b]
+        c = bj[b]
+        q = (qf[b, 0], qf[b, 1], qf[b, 2], qf[b, 3])
+        chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
+        l = norm(chord)
+        xnew = scale(chord, 1.0 / l)
+        f = floc[b]
+        kax, kto, k1, k2, k3, k4 = k[b, 0], k[b, 1], k[b, 2], k[b, 3], k[b, 4], k[b, 5]
+        # carry the frame: smallest rotation old axis -> new axis, then the mean axial spin
+        qal = qfrom_two_vectors(qrotate(q, _E1), xnew)
+        qn = qmul(qal, q)
+        if fresh[b]:
+            fresh[b] = False
+        else:
+            wa = (omega[a, 0] * dt, omega[a, 1] * dt, omega[a, 2] * dt)
+            wb = (omega[c, 0] * dt, omega[c, 1] * dt, omega[c, 2] * dt)
+            spin = 0.5 * ((wa[0] + wb[0]) * xnew[0] + (wa[1] + wb[1]) * xnew[1]
+                          + (wa[2] + wb[2]) * xnew[2])
+            if spin != 0.0:
+                qn = qmul(qexp(scale(xnew, spin)), qn)
+            # increments are expressed in the mid-step frame (second-order objective)
+            qmid = qnormalize(qmul(_qsqrt(qmul(qn, qconj(q))), q))
+            ta = qrotate_inv(qmid, wa)
+            tb = qrotate_inv(qmid, wb)
+            # the relative transverse displacement is the exact chord rotation psi times L0,
+            # so a rigid rotation bends nothing, whatever the step or the stretch
+            psi = qrotate_inv(qmid, _qlog_general(qal))
+            dy = -L0[b] * psi[2]  # d_ay - d_by
+            dz = L0[b] * psi[1]  # d_az - d_bz
+            f[1] += k1 * dy + k2 * (ta[2] + tb[2])
+            f[5] += k2 * dy + k3 * ta[2] + k4 * tb[2]
+            f[11] += k2 * dy + k4 * ta[2] + k3 * tb[2]
+            f[2] += k1 * dz - k2 * (ta[1] + tb[1])
+            f[4] += -k2 * dz + k3 * ta[1] + k4 * tb[1]
+            f[10] += -k2 * dz + k4 * ta[1] + k3 * tb[1]
+            f[3] += kto * (ta[0] - tb[0])
+        f[6] = kax * (l - L0[b])
+        f[0] = -f[6]
+        f[7] = -f[1]
+        f[8] = -f[2]
+        f[9] = -f[3]
+        q = qnormalize(qn)
+        for m in range(4):
+            qf[b, m] = q[m]
+        mode = _failure_mode(f, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3], tau_factor,
+                             strength[b, 0], strength[b, 1], strength[b, 2])
+        if mode:
+            nbroken += _break(b, mode, intact, modes, break_step, step, out, floc)
+            continue
+        _write_out(out, b, q, f)
+    return nbroken
 
 
 def _incremental_impl(bi, bj, pos, omega, dt, L0, k, geom, strength, tau_factor, qf,
                       fresh, intact, modes, break_step, step, floc, out):
+    nbond = bi.shape[0]
+    nchunk = (nbond + _CHUNK - 1) // _CHUNK
     nbroken = 0
-    for b in nb.prange(bi.shape[0]):
-        if intact[b]:
-            nbroken += _incremental_bond(b, bi, bj, pos, omega, dt, L0, k, geom, strength,
-                                         tau_factor, qf, fresh, intact, modes, break_step,
-                                         step, floc, out)
+    for ch in nb.prange(nchunk):
+        nbroken += _incremental_range(ch * _CHUNK, min(nbond, (ch + 1) * _CHUNK), bi, bj, pos,
+                                      omega, dt, L0, k, geom, strength, tau_factor, qf, fresh,
+                                      intact, modes, break_step, step, floc, out)
     return nbroken
 
 

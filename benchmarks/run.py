@@ -75,16 +75,23 @@ def bench_kernel(quick: bool) -> dict:
                     (law._redo, True)),
                    ("co-rotational, now, no floc", T._corot_serial, T._corot_parallel,
                     (law._redo, False))]
-        for threads in (1, 2):
-            numba.set_num_threads(threads)
-            for name, ser, par, extra in kernels:
-                k = ser if threads == 1 else par
-                w, c = best(lambda k=k, a=args, e=extra: k(*a, *e), 5 if quick else 11)
-                rows.append({"kernel": name, "order": order, "threads": threads,
-                             "bonds": law.n_bonds, "ns_per_bond_wall": 1e9 * w / law.n_bonds,
-                             "ns_per_bond_cpu": 1e9 * c / law.n_bonds,
-                             "Mbond_steps_per_s_wall": law.n_bonds / w / 1e6,
-                             "Mbond_steps_per_s_if_cores_idle": threads * law.n_bonds / c / 1e6})
+        # one and two threads alternated over several rounds, best of each: the speed of
+        # this shared machine drifts by tens of percent over minutes
+        timing: dict = {}
+        for _ in range(1 if quick else 4):
+            for threads in (1, 2):
+                numba.set_num_threads(threads)
+                for name, ser, par, extra in kernels:
+                    k = ser if threads == 1 else par
+                    w, c = best(lambda k=k, a=args, e=extra: k(*a, *e), 5 if quick else 7)
+                    old = timing.get((name, threads), (np.inf, np.inf))
+                    timing[(name, threads)] = (min(w, old[0]), min(c, old[1]))
+        for (name, threads), (w, c) in timing.items():
+            rows.append({"kernel": name, "order": order, "threads": threads,
+                         "bonds": law.n_bonds, "ns_per_bond_wall": 1e9 * w / law.n_bonds,
+                         "ns_per_bond_cpu": 1e9 * c / law.n_bonds,
+                         "Mbond_steps_per_s_wall": law.n_bonds / w / 1e6,
+                         "Mbond_steps_per_s_if_cores_idle": threads * law.n_bonds / c / 1e6})
         # incremental (now) and the gather
         sim_i, law_i = bonded_specimen(n, order=order, formulation="incremental")
         for threads in (1, 2):

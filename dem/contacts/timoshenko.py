@@ -77,12 +77,15 @@ def stiffness_scalars(E, nu, rb, L, shear_factor):
 @nb.njit(cache=True, inline="always")
 def _failure_mode(f, A, I, J, rb, tau_factor, sc, st, ss):
     """0 if the bond holds, else 1 compression, 2 tension, 3 shear (largest ratio wins)."""
-    sN = f[6] / A
-    sMa = rb * math.sqrt(f[4] * f[4] + f[5] * f[5]) / I
-    sMb = rb * math.sqrt(f[10] * f[10] + f[11] * f[11]) / I
+    # reciprocals once: the fast path of the co-rotational kernel uses the same arithmetic
+    iA = 1.0 / A
+    rI = rb / I
+    sN = f[6] * iA
+    sMa = rI * math.sqrt(f[4] * f[4] + f[5] * f[5])
+    sMb = rI * math.sqrt(f[10] * f[10] + f[11] * f[11])
     s_t = max(sN + sMa, sN + sMb)
     s_c = -min(sN - sMa, sN - sMb)
-    tau = tau_factor * math.sqrt(f[1] * f[1] + f[2] * f[2]) / A + abs(f[3]) * rb / J
+    tau = tau_factor * math.sqrt(f[1] * f[1] + f[2] * f[2]) * iA + abs(f[3]) * (rb / J)
     mode = 0
     worst = 0.0
     if s_c > sc:
@@ -161,9 +164,10 @@ def _qlog_series(q):
     while the second return, ``tan^2`` of half the angle, is below ``_SERIES_T2``)."""
     s = -1.0 if q[0] < 0.0 else 1.0
     w, x, y, z = s * q[0], s * q[1], s * q[2], s * q[3]
-    t2 = (x * x + y * y + z * z) / (w * w)
+    iw = 1.0 / w
+    t2 = (x * x + y * y + z * z) * (iw * iw)
     # atan(t)/t = 1 - t^2/3 + t^4/5 - ... - t^10/11; the first term left out, t^12/13 < 1e-17
-    f = 2.0 / w * (1.0 - t2 * (1.0 / 3.0 - t2 * (0.2 - t2 * (1.0 / 7.0 - t2 * (
+    f = 2.0 * iw * (1.0 - t2 * (1.0 / 3.0 - t2 * (0.2 - t2 * (1.0 / 7.0 - t2 * (
         1.0 / 9.0 - t2 * (1.0 / 11.0))))))
     return (f * x, f * y, f * z), t2
 
@@ -252,14 +256,18 @@ def _corot_loads(b, tha, thb, l, L0, k, geom, strength, tau_factor, bowing):
         mby += g * (4.0 * thb[1] - tha[1])
         maz += g * (4.0 * tha[2] - thb[2])
         mbz += g * (4.0 * thb[2] - tha[2])
-    vy = (maz + mbz) / l
-    vz = -(may + mby) / l
-    # strengths: the same stresses as _failure_mode; any exceeded goes to the general path
+    il = 1.0 / l
+    vy = (maz + mbz) * il
+    vz = -(may + mby) * il
+    # strengths: the same stresses, by the same arithmetic, as _failure_mode; any exceeded
+    # goes to the general path
     A, I, J, rb = geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3]
-    sN = nax / A
-    sMa = rb * math.sqrt(may * may + maz * maz) / I
-    sMb = rb * math.sqrt(mby * mby + mbz * mbz) / I
-    tau = tau_factor * math.sqrt(vy * vy + vz * vz) / A + abs(tor) * rb / J
+    iA = 1.0 / A
+    rI = rb / I
+    sN = nax * iA
+    sMa = rI * math.sqrt(may * may + maz * maz)
+    sMb = rI * math.sqrt(mby * mby + mbz * mbz)
+    tau = tau_factor * math.sqrt(vy * vy + vz * vz) * iA + abs(tor) * (rb / J)
     ok = (ok & (max(sN + sMa, sN + sMb) <= strength[b, 1])
           & (-min(sN - sMa, sN - sMb) <= strength[b, 0]) & (tau <= strength[b, 2]))
     return ok, (nax, vy, vz, tor, may, maz, mby, mbz)

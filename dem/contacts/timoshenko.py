@@ -75,17 +75,27 @@ def stiffness_scalars(E, nu, rb, L, shear_factor):
 
 # --------------------------------------------------------------------------- kernels
 @nb.njit(cache=True, inline="always")
-def _failure_mode(f, A, I, J, rb, tau_factor, sc, st, ss):
-    """0 if the bond holds, else 1 compression, 2 tension, 3 shear (largest ratio wins)."""
-    # reciprocals once: the fast path of the co-rotational kernel uses the same arithmetic
+def _bond_stresses(nax, vy, vz, tor, may, maz, mby, mbz, A, I, J, rb, tau_factor):
+    """Largest tensile and compressive normal stress over both end sections and the shear
+    stress (Pa) of a bond under axial force ``nax``, shears ``vy``, ``vz``, torque ``tor``
+    and end moments (N, N m). The one definition shared by the failure test and the
+    co-rotational fast path, so both decide alike to the last bit."""
     iA = 1.0 / A
     rI = rb / I
-    sN = f[6] * iA
-    sMa = rI * math.sqrt(f[4] * f[4] + f[5] * f[5])
-    sMb = rI * math.sqrt(f[10] * f[10] + f[11] * f[11])
+    sN = nax * iA
+    sMa = rI * math.sqrt(may * may + maz * maz)
+    sMb = rI * math.sqrt(mby * mby + mbz * mbz)
     s_t = max(sN + sMa, sN + sMb)
     s_c = -min(sN - sMa, sN - sMb)
-    tau = tau_factor * math.sqrt(f[1] * f[1] + f[2] * f[2]) * iA + abs(f[3]) * (rb / J)
+    tau = tau_factor * math.sqrt(vy * vy + vz * vz) * iA + abs(tor) * (rb / J)
+    return s_t, s_c, tau
+
+
+@nb.njit(cache=True, inline="always")
+def _failure_mode(f, A, I, J, rb, tau_factor, sc, st, ss):
+    """0 if the bond holds, else 1 compression, 2 tension, 3 shear (largest ratio wins)."""
+    s_t, s_c, tau = _bond_stresses(f[6], f[1], f[2], f[3], f[4], f[5], f[10], f[11], A, I, J,
+                                   rb, tau_factor)
     mode = 0
     worst = 0.0
     if s_c > sc:
@@ -259,17 +269,10 @@ def _corot_loads(b, tha, thb, l, L0, k, geom, strength, tau_factor, bowing):
     il = 1.0 / l
     vy = (maz + mbz) * il
     vz = -(may + mby) * il
-    # strengths: the same stresses, by the same arithmetic, as _failure_mode; any exceeded
-    # goes to the general path
-    A, I, J, rb = geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3]
-    iA = 1.0 / A
-    rI = rb / I
-    sN = nax * iA
-    sMa = rI * math.sqrt(may * may + maz * maz)
-    sMb = rI * math.sqrt(mby * mby + mbz * mbz)
-    tau = tau_factor * math.sqrt(vy * vy + vz * vz) * iA + abs(tor) * (rb / J)
-    ok = (ok & (max(sN + sMa, sN + sMb) <= strength[b, 1])
-          & (-min(sN - sMa, sN - sMb) <= strength[b, 0]) & (tau <= strength[b, 2]))
+    # strengths: the stresses of _failure_mode; any exceeded goes to the general path
+    s_t, s_c, tau = _bond_stresses(nax, vy, vz, tor, may, maz, mby, mbz, geom[b, 0],
+                                   geom[b, 1], geom[b, 2], geom[b, 3], tau_factor)
+    ok = ok & (s_t <= strength[b, 1]) & (s_c <= strength[b, 0]) & (tau <= strength[b, 2])
     return ok, (nax, vy, vz, tor, may, maz, mby, mbz)
 
 

@@ -83,7 +83,8 @@ def test_same_seed_same_curve(specimen, crushed):
 
 def test_higher_bond_modulus_stiffens_the_specimen(specimen):
     def secant(E_b):
-        t = CompressionTest(specimen, MAT.with_(E_b=E_b), sample_every=50)
+        # 50 GPa bonds need a step under the reference 2e-7 s (critical 1.9e-7 s)
+        t = CompressionTest(specimen, MAT.with_(E_b=E_b, dt=1.5e-7), sample_every=50)
         r = t.run(StopCriteria(post_peak=None, max_strain=3e-4))
         return r.stress[-1] / r.strain[-1]
 

@@ -269,6 +269,25 @@ def test_collective_rearrangement_density_and_size_distribution(cube_packing):
     assert counts.min() > 0.6 * counts.mean()
 
 
+def test_collective_rearrangement_keeps_the_imposed_size_distribution():
+    """The removals must not shift the sizes: on a 50 x 100 mm cylinder (about 2,500
+    particles) the mean radius stays within 2.5 standard errors of the imposed 2.15 mm
+    and a Kolmogorov-Smirnov test does not reject the uniform distribution at 1 %.
+    The schedule that started at an overlap limit of 0.3 ends at a mean of 2.18 mm
+    (3.0 standard errors) with p = 0.0014 on this seed and fails both."""
+    from scipy.stats import kstest
+
+    p = CollectiveRearrangement(R_MIN, R_MAX).pack(CylinderMould(0.05, 0.1), seed=1)
+    r = p.radii
+    se = r.std() / math.sqrt(r.size)
+    assert abs(r.mean() - 0.5 * (R_MIN + R_MAX)) < 2.5 * se
+    assert kstest(r, "uniform", args=(R_MIN, R_MAX - R_MIN)).pvalue > 0.01
+    # about the thesis' particle count per volume (20,561 in 100 x 200 mm, an eighth
+    # of that volume here, less the looser layer at the wall)
+    assert 0.93 * 20_561 / 8 < r.size < 20_561 / 8
+    assert p.report.porosity < 0.40
+
+
 def test_collective_rearrangement_coordination_follows_the_thesis_trend(cube_packing):
     p = cube_packing
     deep = interior(p, 2 * R_MAX)

@@ -14,12 +14,16 @@
    ``limit`` (the largest overlap stays above it, or stops falling), the particles
    above it that are the most crowded among their overlapping neighbours are
    removed. Crowding is the sum of ``delta / (r_i + r_j)`` over a particle's
-   overlaps: the same term for both partners of a pair. The choice is still not
-   size-neutral: on a 50 x 100 mm cylinder (radii 1.28-3.02 mm, mean 2.15) the first
-   round removes mostly large spheres (mean radius 2.35 mm) and the later rounds
-   mostly small ones (1.6-1.9 mm), so the packing ends with a mean radius of 2.18 mm
-   (2.20 mm at thesis size) and about 5 % fewer particles than the imposed
-   distribution gives at the same porosity.
+   overlaps: the same term for both partners of a pair. No single round is
+   size-neutral: the first stage's rounds take mostly large spheres, the later
+   stages' mostly small ones caged between large neighbours. The two biases cancel
+   when the schedule starts at ``initial_limit = 0.1`` (the default), measured on
+   radii uniform in 1.28-3.02 mm: at thesis size (100 x 200 mm) 20,598 particles,
+   mean radius 2.143 mm against 2.15 imposed, porosity 0.371 (thesis: 20,561, 2.14,
+   0.37); on 50 x 100 mm over four seeds a mean radius of 2.136-2.158 mm and
+   Kolmogorov-Smirnov p-values 0.23-0.89 against the imposed distribution. Starting
+   at 0.3 the later stages' losses win: mean 2.18-2.20 mm, p below 0.002, 5 % fewer
+   particles.
 4. Once every overlap is under the limit, the limit is lowered by
    ``limit_factor``, step by step, to ``target_overlap`` (2 % of the radius in the
    thesis). The result has no pair overlap above ``target_overlap`` times the
@@ -160,7 +164,9 @@ class CollectiveRearrangement(Packer):
     target_overlap
         Final largest overlap as a fraction of the (smaller) radius, in (0, 0.5]; 0.02.
     initial_limit
-        First overlap limit of the removal schedule, >= target_overlap.
+        First overlap limit of the removal schedule, >= target_overlap; by default 0.1
+        (or target_overlap when larger), where the size biases of the early and late
+        removals cancel (see the module notes).
     limit_factor
         Factor by which the limit is lowered each stage, in (0, 1).
     relaxation
@@ -176,7 +182,7 @@ class CollectiveRearrangement(Packer):
 
     def __init__(self, r_min: float | None = None, r_max: float | None = None, *,
                  distribution: SizeDistribution | None = None, initial_porosity: float = 0.2,
-                 target_overlap: float = 0.02, initial_limit: float = 0.3,
+                 target_overlap: float = 0.02, initial_limit: float | None = None,
                  limit_factor: float = 0.7, relaxation: float = 0.8, stall_window: int = 50,
                  stall_tolerance: float = 0.005, max_iterations: int = 50_000):
         if distribution is None:
@@ -190,6 +196,8 @@ class CollectiveRearrangement(Packer):
                                                   low_inclusive=False, high_inclusive=False))
         self.target_overlap = float(check_range("target_overlap", target_overlap, 0.0, 0.5,
                                                 low_inclusive=False))
+        if initial_limit is None:
+            initial_limit = max(0.1, self.target_overlap)
         self.initial_limit = float(check_range("initial_limit", initial_limit,
                                                self.target_overlap, 2.0))
         self.limit_factor = float(check_range("limit_factor", limit_factor, 0.0, 1.0,

@@ -59,6 +59,7 @@ def best(fn, reps: int = 7) -> tuple[float, float]:
 
 # ----------------------------------------------------------------------------- kernel
 def bench_kernel(quick: bool) -> dict:
+    from benchmarks.baseline_block_kernel import corot_parallel_v1, corot_serial_v1
     from benchmarks.baseline_kernels import corot_parallel_v0, corot_serial_v0
     from dem.contacts import timoshenko as T
 
@@ -71,6 +72,10 @@ def bench_kernel(quick: bool) -> dict:
                 law.tau_factor, law.qea, law.qeb, law.bowing, law.intact, law.mode,
                 law.break_step, 0, law.floc, law.out)
         kernels = [("co-rotational, before", corot_serial_v0, corot_parallel_v0, ()),
+                   ("co-rotational, scalar block pass", corot_serial_v1, corot_parallel_v1,
+                    (law._redo, True)),
+                   ("co-rotational, scalar block pass, no floc", corot_serial_v1,
+                    corot_parallel_v1, (law._redo, False)),
                    ("co-rotational, now", T._corot_serial, T._corot_parallel,
                     (law._redo, True)),
                    ("co-rotational, now, no floc", T._corot_serial, T._corot_parallel,

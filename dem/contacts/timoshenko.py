@@ -216,6 +216,14 @@ def _corot_align(b, bi, bj, pos, qm, ta, tb, general):
     a = bi[b]
     c = bj[b]
     chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
+    ok, rr, l = _align(qm, chord, general)
+    return ok, rr, ta, tb, l
+
+
+@nb.njit(cache=True, inline="always")
+def _align(qm, chord, general):
+    """``(ok, rr, l)``: the frame ``qm`` turned by the smallest rotation that takes its
+    first axis onto the ``chord`` (m), and the chord length ``l`` (m)."""
     l = norm(chord)
     x = scale(chord, 1.0 / l)
     e = qrotate(qm, _E1)
@@ -224,7 +232,7 @@ def _corot_align(b, bi, bj, pos, qm, ta, tb, general):
         qal = qfrom_two_vectors(e, x)
     else:
         qal = _qalign(e, x)
-    return ok, _qunit(qmul(qal, qm)), ta, tb, l
+    return ok, _qunit(qmul(qal, qm)), l
 
 
 @nb.njit(cache=True, inline="always")
@@ -247,9 +255,16 @@ def _corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor, bowing, g
 def _corot_loads(b, tha, thb, l, L0, k, geom, strength, tau_factor, bowing):
     """Second half of :func:`_corot_forces`: loads from the end rotations ``tha``, ``thb``
     (rad) in the bond frame and the chord length ``l`` (m)."""
-    ok = True
-    kax, kto, k3, k4 = k[b, 0], k[b, 1], k[b, 4], k[b, 5]
-    l0 = L0[b]
+    return _loads(tha, thb, l, L0[b], k[b, 0], k[b, 1], k[b, 4], k[b, 5], geom[b, 0],
+                  geom[b, 1], geom[b, 2], geom[b, 3], strength[b, 0], strength[b, 1],
+                  strength[b, 2], tau_factor, bowing)
+
+
+@nb.njit(cache=True, inline="always")
+def _loads(tha, thb, l, l0, kax, kto, k3, k4, A, I, J, rb, sc, st, ss, tau_factor, bowing):
+    """``(ok, f)``: the eight load components of :func:`_corot_forces` of one bond from its
+    rest length ``l0`` (m), stiffness scalars, section (``A``, ``I``, ``J``, ``rb``) and
+    strengths (Pa); ``ok`` is False where a strength is reached."""
     ext = l - l0
     if bowing:  # arc length of the cubic deflected shape minus the chord
         ext += l0 / 30.0 * (2.0 * tha[1] * tha[1] - tha[1] * thb[1] + 2.0 * thb[1] * thb[1]
@@ -270,9 +285,9 @@ def _corot_loads(b, tha, thb, l, L0, k, geom, strength, tau_factor, bowing):
     vy = (maz + mbz) * il
     vz = -(may + mby) * il
     # strengths: the stresses of _failure_mode; any exceeded goes to the general path
-    s_t, s_c, tau = _bond_stresses(nax, vy, vz, tor, may, maz, mby, mbz, geom[b, 0],
-                                   geom[b, 1], geom[b, 2], geom[b, 3], tau_factor)
-    ok = ok & (s_t <= strength[b, 1]) & (s_c <= strength[b, 0]) & (tau <= strength[b, 2])
+    s_t, s_c, tau = _bond_stresses(nax, vy, vz, tor, may, maz, mby, mbz, A, I, J, rb,
+                                   tau_factor)
+    ok = (s_t <= st) & (s_c <= sc) & (tau <= ss)
     return ok, (nax, vy, vz, tor, may, maz, mby, mbz)
 
 
@@ -297,60 +312,68 @@ def _store_corot(b, live, rr, f, floc, out, keep_floc):
 
 _BLOCK = 32  # bonds per block of the fast pass
 _CHUNK = 32 * _BLOCK  # bonds per parallel work item
+_ROWS = 31  # rows of the block scratch (see _corot_fast_chunk)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def _corot_fast_chunk(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea,
                       qeb, bowing, intact, floc, out, redo, keep_floc):
-    """Fast pass over work item ``ch`` (``_CHUNK`` bonds), block by block. A separate
-    compiled function, so the parallel driver's loop body stays opaque to numba's
-    parfor array analysis (which fails on the inlined tuple code)."""
-    tmp = np.empty((_BLOCK, 13))
+    """Fast pass over work item ``ch`` (``_CHUNK`` bonds), block by block, in three loops:
+    a gather of each bond's particle and bond data into the rows of a block scratch
+    (structure of arrays: row ``r`` holds one quantity of every bond of the block), the
+    arithmetic on those contiguous rows alone (which the compiler turns into SIMD
+    instructions, several bonds per instruction), and the store of the end loads. A
+    separate compiled function, so the parallel driver's loop body stays opaque to
+    numba's parfor array analysis (which fails on the inlined tuple code)."""
+    t = np.empty((_ROWS, _BLOCK))
     for b0 in range(ch * _CHUNK, min(nbond, (ch + 1) * _CHUNK), _BLOCK):
         m = min(_BLOCK, nbond - b0)
-        for s in range(m):
+        for s in range(m):  # gather
             b = b0 + s
             a = bi[b]
             c = bj[b]
-            ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
-                      (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
-            tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
-                      (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
-            qm = qmul(ta, _qsqrt(qmul(qconj(ta), tb)))
-            t = tmp[s]
             for r in range(4):
-                t[r] = qm[r]
-                t[4 + r] = ta[r]
-                t[8 + r] = tb[r]
-        for s in range(m):
-            t = tmp[s]
-            ok, rr, ta, tb, l = _corot_align(b0 + s, bi, bj, pos, (t[0], t[1], t[2], t[3]),
-                                             (t[4], t[5], t[6], t[7]),
-                                             (t[8], t[9], t[10], t[11]), False)
-            for r in range(4):
-                t[r] = rr[r]
-                t[4 + r] = ta[r]
-                t[8 + r] = tb[r]
-            t[12] = l if ok else -1.0
-        for s in range(m):
-            t = tmp[s]
-            rrc = (t[0], -t[1], -t[2], -t[3])
-            tha, t2a = _qlog_series(qmul(rrc, (t[4], t[5], t[6], t[7])))
-            thb, t2b = _qlog_series(qmul(rrc, (t[8], t[9], t[10], t[11])))
+                t[r, s] = quat[a, r]
+                t[4 + r, s] = quat[c, r]
+                t[8 + r, s] = qea[b, r]
+                t[12 + r, s] = qeb[b, r]
             for r in range(3):
-                t[4 + r] = tha[r]
-                t[8 + r] = thb[r]
-            t[7] = max(t2a, t2b)
-        for s in range(m):
+                t[16 + r, s] = pos[c, r] - pos[a, r]
+            t[19, s] = L0[b]
+            t[20, s] = k[b, 0]
+            t[21, s] = k[b, 1]
+            t[22, s] = k[b, 4]
+            t[23, s] = k[b, 5]
+            for r in range(4):
+                t[24 + r, s] = geom[b, r]
+            for r in range(3):
+                t[28 + r, s] = strength[b, r]
+        for s in range(m):  # arithmetic on the rows: the same as the general path's
+            ta = qmul((t[0, s], t[1, s], t[2, s], t[3, s]),
+                      (t[8, s], t[9, s], t[10, s], t[11, s]))
+            tb = qmul((t[4, s], t[5, s], t[6, s], t[7, s]),
+                      (t[12, s], t[13, s], t[14, s], t[15, s]))
+            qm = qmul(ta, _qsqrt(qmul(qconj(ta), tb)))
+            ok, rr, l = _align(qm, (t[16, s], t[17, s], t[18, s]), False)
+            rrc = qconj(rr)
+            tha, t2a = _qlog_series(qmul(rrc, ta))
+            thb, t2b = _qlog_series(qmul(rrc, tb))
+            held, f = _loads(tha, thb, l, t[19, s], t[20, s], t[21, s], t[22, s], t[23, s],
+                             t[24, s], t[25, s], t[26, s], t[27, s], t[28, s], t[29, s],
+                             t[30, s], tau_factor, bowing)
+            exact = ok & held & (max(t2a, t2b) < _SERIES_T2)
+            for r in range(4):
+                t[r, s] = rr[r]
+            for r in range(8):
+                t[4 + r, s] = f[r]
+            t[12, s] = 1.0 if exact else 0.0
+        for s in range(m):  # store
             b = b0 + s
-            t = tmp[s]
-            rr = (t[0], t[1], t[2], t[3])
-            ok, f = _corot_loads(b, (t[4], t[5], t[6]), (t[8], t[9], t[10]), abs(t[12]),
-                                 L0, k, geom, strength, tau_factor, bowing)
-            ok = ok & (t[12] > 0.0) & (t[7] < _SERIES_T2)
-            live = intact[b] & ok
-            redo[b] = intact[b] & (not ok)
-            _store_corot(b, live, rr, f, floc, out, keep_floc)
+            exact = t[12, s] > 0.0
+            redo[b] = intact[b] & (not exact)
+            _store_corot(b, intact[b] & exact, (t[0, s], t[1, s], t[2, s], t[3, s]),
+                         (t[4, s], t[5, s], t[6, s], t[7, s], t[8, s], t[9, s], t[10, s],
+                          t[11, s]), floc, out, keep_floc)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -380,9 +403,9 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
     """A fast pass over blocks of bonds, then the general path for the bonds it flagged in
     ``redo`` (antiparallel frame map, relative rotation above 0.089 rad, strength reached).
 
-    The fast pass splits each block in two short loops (frames, then forces) through a
-    small scratch array: one bond is a long chain of dependent square roots and divisions,
-    and short loops let the processor overlap many bonds' chains. Both passes share the
+    The fast pass works block by block through a small structure-of-arrays scratch, so
+    that the arithmetic runs in SIMD lanes (see :func:`_corot_fast_chunk`). Both passes
+    share the
     arithmetic, so the results do not depend on which pass computed a bond. Without
     ``keep_floc`` the local forces are not stored (a broken bond's row is still zeroed).
     """

@@ -46,14 +46,20 @@ def load() -> list[float]:
 
 
 def best(fn, reps: int = 7) -> tuple[float, float]:
-    """Best wall and best CPU seconds of ``fn()`` over ``reps`` calls (one warm-up)."""
+    """Best wall and best CPU seconds per call of ``fn()`` over ``reps`` measurements (one
+    warm-up). A call shorter than 50 ms is repeated within a measurement until it lasts
+    about that long: the process CPU clock does not yet hold the other threads' time at
+    the end of a call of a few milliseconds, so single short calls undercount it."""
+    t = time.perf_counter()
     fn()
+    calls = max(1, int(0.05 / max(time.perf_counter() - t, 1e-6)))
     w, c = [], []
     for _ in range(reps):
         t, p = time.perf_counter(), time.process_time()
-        fn()
-        w.append(time.perf_counter() - t)
-        c.append(time.process_time() - p)
+        for _ in range(calls):
+            fn()
+        w.append((time.perf_counter() - t) / calls)
+        c.append((time.process_time() - p) / calls)
     return min(w), min(c)
 
 
@@ -491,6 +497,9 @@ print(json.dumps({"particles": spec.n, "bonds": test.n_bonds0, "steps": sim.step
         return {"skipped": p.stderr[-600:]}
     r = json.loads(line[-1])
     desc = r.pop("describe")
+    # the issue's figure: 25,000 steps (nominal strain 0.0025 from the plate travel; the
+    # measured strain, from the height with the plates' overlaps, lags behind it)
+    r["first_25000_steps_s"] = 2.5 * sum(r["ms_per_step_by_2500"][:10])
     r["threads"] = 2
     r["target_s"] = 120.0
     r["lammps_2_ranks_ms_per_step"] = 8.6

@@ -202,12 +202,20 @@ def _corot_frame(b, bi, bj, pos, quat, qea, qeb, general):
     antiparallel (handled only when ``general``)."""
     a = bi[b]
     c = bj[b]
-    ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
-              (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
-    tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
-              (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
-    qm = qmul(ta, _qsqrt(qmul(qconj(ta), tb)))  # mean end rotation
+    ta, tb, qm = _end_frames((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
+                             (quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
+                             (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]),
+                             (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
     return _corot_align(b, bi, bj, pos, qm, ta, tb, general)
+
+
+@nb.njit(cache=True, inline="always")
+def _end_frames(qa, qb, ea, eb):
+    """``(ta, tb, qm)``: both end frames (particle rotations ``qa``, ``qb`` times the bond's
+    end offsets ``ea``, ``eb``) and their mean rotation."""
+    ta = qmul(qa, ea)
+    tb = qmul(qb, eb)
+    return ta, tb, qmul(ta, _qsqrt(qmul(qconj(ta), tb)))
 
 
 @nb.njit(cache=True, inline="always")
@@ -349,11 +357,10 @@ def _corot_fast_chunk(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_f
             for r in range(3):
                 t[28 + r, s] = strength[b, r]
         for s in range(m):  # arithmetic on the rows: the same as the general path's
-            ta = qmul((t[0, s], t[1, s], t[2, s], t[3, s]),
-                      (t[8, s], t[9, s], t[10, s], t[11, s]))
-            tb = qmul((t[4, s], t[5, s], t[6, s], t[7, s]),
-                      (t[12, s], t[13, s], t[14, s], t[15, s]))
-            qm = qmul(ta, _qsqrt(qmul(qconj(ta), tb)))
+            ta, tb, qm = _end_frames((t[0, s], t[1, s], t[2, s], t[3, s]),
+                                     (t[4, s], t[5, s], t[6, s], t[7, s]),
+                                     (t[8, s], t[9, s], t[10, s], t[11, s]),
+                                     (t[12, s], t[13, s], t[14, s], t[15, s]))
             ok, rr, l = _align(qm, (t[16, s], t[17, s], t[18, s]), False)
             rrc = qconj(rr)
             tha, t2a = _qlog_series(qmul(rrc, ta))

@@ -3,7 +3,8 @@
 Velocities live at half steps: ``v(t+dt/2) = v(t-dt/2) + dt F(t)/m`` and
 ``x(t+dt) = x(t) + dt v(t+dt/2)``; rotations the same with the scalar inertia
 of a sphere, and the orientation is advanced by the exact rotation
-``exp(omega dt)`` and kept a unit quaternion.
+``exp(omega dt)`` and kept a unit quaternion (by series below a hundredth of a radian
+per step, so the usual step costs no sine or cosine).
 
 Global non-viscous damping (spec section 7) acts per degree of freedom:
 ``F_d = -iota |F| sign(v)``.
@@ -17,6 +18,22 @@ import numba as nb
 
 from .jit import serial_and_parallel
 from .quaternion import qexp, qmul, qnormalize
+
+_SERIES_H2 = 1e-4  # series for exp while (angle / 2)^2 < 1e-4: error below 3e-21
+
+
+@nb.njit(cache=True, inline="always")
+def _qexp_step(wx, wy, wz, w2, dt):
+    """``exp`` of the rotation vector ``omega dt`` (unit quaternion) given ``w2 = |omega|^2``:
+    the Taylor series of ``cos(h)`` and ``sin(h) / h`` in ``h^2`` (``h`` the half angle)
+    while ``h^2 < _SERIES_H2``, where the first term left out is below 3e-21; the
+    trigonometric form beyond."""
+    h2 = 0.25 * w2 * dt * dt
+    if h2 < _SERIES_H2:
+        c = 1.0 - h2 * (0.5 - h2 * (1.0 / 24.0 - h2 * (1.0 / 720.0)))
+        s = 0.5 * dt * (1.0 - h2 * (1.0 / 6.0 - h2 * (1.0 / 120.0 - h2 * (1.0 / 5040.0))))
+        return (c, s * wx, s * wy, s * wz)
+    return qexp((wx * dt, wy * dt, wz * dt))
 
 
 def _leapfrog_impl(pos, vel, omega, quat, force, torque, inv_mass, inv_inertia, radius,
@@ -56,7 +73,7 @@ def _leapfrog_impl(pos, vel, omega, quat, force, torque, inv_mass, inv_inertia, 
         wz = omega[p, 2]
         w2 = wx * wx + wy * wy + wz * wz
         if w2 > 0.0:
-            q = qnormalize(qmul(qexp((wx * dt, wy * dt, wz * dt)),
+            q = qnormalize(qmul(_qexp_step(wx, wy, wz, w2, dt),
                                 (quat[p, 0], quat[p, 1], quat[p, 2], quat[p, 3])))
             for k in range(4):
                 quat[p, k] = q[k]

@@ -63,6 +63,38 @@ def test_free_flight_and_constant_force_are_exact():
     assert np.linalg.norm(st.quat[0]) == pytest.approx(1.0, abs=1e-14)
 
 
+@pytest.mark.parametrize("half_angle", [1e-9, 1e-6, 1e-4, 3e-3, 9.99e-3, 1.001e-2, 0.3, 1.5])
+def test_rotation_update_series_agrees_with_trigonometric_exp(half_angle):
+    """The integrator's trig-free exp (series below a half angle of 0.01 rad) equals the
+    trigonometric one to rounding, on both sides of the switch; a wrong coefficient
+    shows at 1e-7 (the h^4 term at h = 0.01 is 4e-10)."""
+    from dem.integrator import _qexp_step
+    from dem.quaternion import qexp
+
+    rng = np.random.default_rng(int(half_angle * 1e9) % 2**32)
+    dt = 1e-7
+    for _ in range(20):
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        w = axis * 2.0 * half_angle / dt
+        got = np.array(_qexp_step(w[0], w[1], w[2], float(w @ w), dt))
+        ref = np.array(qexp(tuple(w * dt)))
+        assert np.abs(got - ref).max() <= 4e-16
+        assert np.linalg.norm(got) == pytest.approx(1.0, abs=4e-16)
+
+
+@pytest.mark.parametrize("rate", [2.0, 3e4])  # rad/s: series path, trigonometric path
+def test_steady_spin_accumulates_its_angle(rate):
+    st = dem.ParticleState(np.zeros((1, 3)), radius=0.01, density=1000,
+                           omega=[[0.6 * rate, 0.0, 0.8 * rate]])
+    sim = dem.Simulation(st, dt=1e-6)
+    sim.run(1000)
+    angle = rate * 1e-3
+    axis = np.array([0.6, 0.0, 0.8])
+    want = np.concatenate([[np.cos(angle / 2)], np.sin(angle / 2) * axis])
+    assert np.abs(st.quat[0] - want).max() < 1e-12
+
+
 def test_prescribed_velocity_and_partial_fixity():
     sim, _ = _cantilever()
     sim.prescribe(4, "y", velocity=(0, 0.01, 0, 0, 0, 0))

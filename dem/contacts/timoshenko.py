@@ -300,20 +300,34 @@ def _loads(tha, thb, l, l0, kax, kto, k3, k4, A, I, J, rb, sc, st, ss, tau_facto
 
 
 @nb.njit(cache=True, inline="always")
-def _store_corot(b, live, rr, f, floc, out, keep_floc):
-    """Write local forces ``floc[b]`` and global restoring loads ``out[b]`` (zeros when
-    not ``live``). ``-F_b`` turned global is ``+(-F_a)`` turned global: rotation is linear
-    and negation exact, so one rotation serves both ends."""
+def _local_loads(f):
+    """The twelve local end loads ``(F_a, M_a, F_b, M_b)`` of the eight components ``f``."""
     nax, vy, vz, tor, may, maz, mby, mbz = f
-    loc = (-nax, vy, vz, tor, may, maz, nax, -vy, -vz, -tor, mby, mbz)
+    return (-nax, vy, vz, tor, may, maz, nax, -vy, -vz, -tor, mby, mbz)
+
+
+@nb.njit(cache=True, inline="always")
+def _global_loads(rr, f):
+    """Global restoring loads on both ends (``-F`` turned by ``rr``) of the eight
+    components ``f``. ``-F_b`` turned global is ``+(-F_a)`` turned global: rotation is
+    linear and negation exact, so one rotation serves both ends."""
+    nax, vy, vz, tor, may, maz, mby, mbz = f
     fa = qrotate(rr, (-nax, vy, vz))
     ma = qrotate(rr, (tor, may, maz))
     mb = qrotate(rr, (-tor, mby, mbz))
-    glb = (-fa[0], -fa[1], -fa[2], -ma[0], -ma[1], -ma[2],
-           fa[0], fa[1], fa[2], -mb[0], -mb[1], -mb[2])
+    return (-fa[0], -fa[1], -fa[2], -ma[0], -ma[1], -ma[2],
+            fa[0], fa[1], fa[2], -mb[0], -mb[1], -mb[2])
+
+
+@nb.njit(cache=True, inline="always")
+def _store_corot(b, live, rr, f, floc, out, keep_floc):
+    """Write local forces ``floc[b]`` and global restoring loads ``out[b]`` (zeros when
+    not ``live``)."""
+    glb = _global_loads(rr, f)
     for m in range(12):
         out[b, m] = glb[m] if live else 0.0
     if keep_floc:
+        loc = _local_loads(f)
         for m in range(12):
             floc[b, m] = loc[m] if live else 0.0
 
@@ -369,18 +383,24 @@ def _corot_fast_chunk(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_f
                              t[24, s], t[25, s], t[26, s], t[27, s], t[28, s], t[29, s],
                              t[30, s], tau_factor, bowing)
             exact = ok & held & (max(t2a, t2b) < _SERIES_T2)
-            for r in range(4):
-                t[r, s] = rr[r]
+            glb = _global_loads(rr, f)
+            for r in range(12):
+                t[r, s] = glb[r]
             for r in range(8):
-                t[4 + r, s] = f[r]
-            t[12, s] = 1.0 if exact else 0.0
-        for s in range(m):  # store
+                t[12 + r, s] = f[r]
+            t[20, s] = 1.0 if exact else 0.0
+        for s in range(m):  # store: a transpose of the rows into the bonds' rows
             b = b0 + s
-            exact = t[12, s] > 0.0
+            exact = t[20, s] > 0.0
+            live = intact[b] & exact
             redo[b] = intact[b] & (not exact)
-            _store_corot(b, intact[b] & exact, (t[0, s], t[1, s], t[2, s], t[3, s]),
-                         (t[4, s], t[5, s], t[6, s], t[7, s], t[8, s], t[9, s], t[10, s],
-                          t[11, s]), floc, out, keep_floc)
+            for r in range(12):
+                out[b, r] = t[r, s] if live else 0.0
+            if keep_floc:
+                loc = _local_loads((t[12, s], t[13, s], t[14, s], t[15, s], t[16, s],
+                                    t[17, s], t[18, s], t[19, s]))
+                for r in range(12):
+                    floc[b, r] = loc[r] if live else 0.0
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -393,9 +413,7 @@ def _corot_redo(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qe
                           bowing, True)
     mode = 0
     if not ok:
-        loc = (-f[0], f[1], f[2], f[3], f[4], f[5], f[0], -f[1], -f[2], -f[3], f[6],
-               f[7])
-        mode = _failure_mode(loc, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3],
+        mode = _failure_mode(_local_loads(f), geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3],
                              tau_factor, strength[b, 0], strength[b, 1],
                              strength[b, 2])
     if mode:

@@ -83,9 +83,9 @@ def bench_kernel(quick: bool) -> dict:
                    ("co-rotational, scalar block pass, no floc", corot_serial_v1,
                     corot_parallel_v1, (law._redo, False)),
                    ("co-rotational, now", T._corot_serial, T._corot_parallel,
-                    (law._redo, True)),
+                    (law._redo, True, law.live)),
                    ("co-rotational, now, no floc", T._corot_serial, T._corot_parallel,
-                    (law._redo, False))]
+                    (law._redo, False, law.live))]
         # one and two threads alternated over several rounds, best of each: the speed of
         # this shared machine drifts by tens of percent over minutes
         timing: dict = {}

@@ -13,10 +13,14 @@ import numpy as np
 from .jit import serial_and_parallel
 
 
-def build_csr(i: np.ndarray, j: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """CSR index: for particle ``p`` the entries ``ent[ptr[p]:ptr[p+1]]`` are ``2 b + end``."""
+def build_csr(i: np.ndarray, j: np.ndarray, n: int,
+              rows: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """CSR index: for particle ``p`` the entries ``ent[ptr[p]:ptr[p+1]]`` are ``2 b + end``,
+    ``b`` the row of ``out`` (``rows[k]`` for the interaction ``i[k]``-``j[k]`` when
+    ``rows`` is given, else ``k``)."""
     ends = np.concatenate([i, j]).astype(np.int64)
-    codes = np.concatenate([2 * np.arange(i.size), 2 * np.arange(j.size) + 1]).astype(np.int64)
+    b = np.arange(i.size, dtype=np.int64) if rows is None else np.asarray(rows, np.int64)
+    codes = np.concatenate([2 * b, 2 * b + 1])
     order = np.argsort(ends, kind="stable")
     ent = codes[order]
     counts = np.bincount(ends, minlength=n)

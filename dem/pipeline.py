@@ -45,22 +45,45 @@ class ResetLoads(Stage):
 
 
 class BondForces(Stage):
-    """Evaluate one bonded law and gather its end loads onto the particles."""
+    """Evaluate one bonded law and gather its end loads onto the particles.
+
+    The gather index lists intact bonds only: once the bonds broken since it was built
+    reach ``COMPACT_FRACTION`` of those it lists (and at least ``COMPACT_MIN``), it is
+    rebuilt over the intact ones and the law is told (:meth:`BondedLaw.compact`), so a
+    crushed specimen stops paying for its broken bonds. Dropping a broken bond's zero
+    rows from a sum changes no bit of it."""
+
+    COMPACT_FRACTION = 1.0 / 32.0
+    COMPACT_MIN = 256
 
     def __init__(self, law):
         self.law = law
         self.name = f"bonds: {law.name} ({law.n_bonds})"
 
     def setup(self, sim):
-        st = sim.state
-        self.ptr, self.ent = build_csr(self.law.i, self.law.j, st.n)
         self.parallel = self.law.n_bonds >= 4096
+        self.n_particles = sim.state.n
+        self.n_compactions = 0
+        self._index()
+
+    def _index(self) -> None:
+        """Gather index over the intact bonds; tell the law which they are."""
+        law = self.law
+        keep = np.flatnonzero(law.intact)
+        self.ptr, self.ent = build_csr(law.i[keep], law.j[keep], self.n_particles, keep)
+        law.compact(keep)
+        self.listed = keep.size
+        self.broken_since = 0
 
     def apply(self, sim):
         law = self.law
         nbroken = law.compute(sim.state, sim.dt, sim.step_count, sim.time)
         if nbroken:
             sim.on_bonds_broken(law, nbroken)
+            self.broken_since += nbroken
+            if self.broken_since >= max(self.COMPACT_MIN, self.COMPACT_FRACTION * self.listed):
+                self._index()
+                self.n_compactions += 1
         gather(self.ptr, self.ent, law.out, sim.state.force, sim.state.torque, self.parallel)
 
 

@@ -355,7 +355,7 @@ class Simulation:
     def on_bonds_broken(self, law, count: int) -> None:
         """Hook called by the bond stage when bonds break: log them, and let the contact
         laws treat the freed pairs in this same step (breakage hands over to contact)."""
-        idx = np.flatnonzero(law.break_step == self.step_count)
+        idx = law.broken_at(self.step_count)
         self.breakage.record(self, law, idx)
         for c in self.contact_laws:
             if hasattr(c, "bonds_broken"):

@@ -89,6 +89,15 @@ class BondedLaw(ABC):
         """
         return np.inf
 
+    def broken_at(self, step: int) -> np.ndarray:
+        """Indices of the bonds that broke in ``step``."""
+        return np.flatnonzero(self.break_step == step)
+
+    def compact(self, keep: np.ndarray) -> None:  # noqa: B027 (optional hook)
+        """Only the bonds ``keep`` (sorted indices) are intact: a law may stop computing
+        the others, whose ``out`` rows are no longer gathered. Called by the pipeline when
+        it rebuilds its gather index after bonds broke; the default computes every bond."""
+
     def set_from_static(self, state, u: np.ndarray) -> None:  # noqa: B027 (optional hook)
         """Set any force history from a static displacement ``u`` (n, 6)."""
 

@@ -338,9 +338,10 @@ _ROWS = 31  # rows of the block scratch (see _corot_fast_chunk)
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _corot_fast_chunk(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea,
-                      qeb, bowing, intact, floc, out, redo, keep_floc):
-    """Fast pass over work item ``ch`` (``_CHUNK`` bonds), block by block, in three loops:
+def _corot_fast_chunk(ch, nlive, live, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
+                      qea, qeb, bowing, intact, floc, out, redo, keep_floc):
+    """Fast pass over work item ``ch`` (``_CHUNK`` bonds of the list ``live``), block by
+    block, in three loops:
     a gather of each bond's particle and bond data into the rows of a block scratch
     (structure of arrays: row ``r`` holds one quantity of every bond of the block), the
     arithmetic on those contiguous rows alone (which the compiler turns into SIMD
@@ -348,10 +349,10 @@ def _corot_fast_chunk(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_f
     separate compiled function, so the parallel driver's loop body stays opaque to
     numba's parfor array analysis (which fails on the inlined tuple code)."""
     t = np.empty((_ROWS, _BLOCK))
-    for b0 in range(ch * _CHUNK, min(nbond, (ch + 1) * _CHUNK), _BLOCK):
-        m = min(_BLOCK, nbond - b0)
+    for b0 in range(ch * _CHUNK, min(nlive, (ch + 1) * _CHUNK), _BLOCK):
+        m = min(_BLOCK, nlive - b0)
         for s in range(m):  # gather
-            b = b0 + s
+            b = live[b0 + s]
             a = bi[b]
             c = bj[b]
             for r in range(4):
@@ -390,17 +391,17 @@ def _corot_fast_chunk(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_f
                 t[12 + r, s] = f[r]
             t[20, s] = 1.0 if exact else 0.0
         for s in range(m):  # store: a transpose of the rows into the bonds' rows
-            b = b0 + s
+            b = live[b0 + s]
             exact = t[20, s] > 0.0
-            live = intact[b] & exact
+            held = intact[b] & exact
             redo[b] = intact[b] & (not exact)
             for r in range(12):
-                out[b, r] = t[r, s] if live else 0.0
+                out[b, r] = t[r, s] if held else 0.0
             if keep_floc:
                 loc = _local_loads((t[12, s], t[13, s], t[14, s], t[15, s], t[16, s],
                                     t[17, s], t[18, s], t[19, s]))
                 for r in range(12):
-                    floc[b, r] = loc[r] if live else 0.0
+                    floc[b, r] = loc[r] if held else 0.0
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -424,23 +425,27 @@ def _corot_redo(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qe
 
 
 def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
-                       bowing, intact, modes, break_step, step, floc, out, redo, keep_floc):
-    """A fast pass over blocks of bonds, then the general path for the bonds it flagged in
-    ``redo`` (antiparallel frame map, relative rotation above 0.089 rad, strength reached).
+                       bowing, intact, modes, break_step, step, floc, out, redo, keep_floc,
+                       live):
+    """The bonds listed in ``live`` (sorted indices; every intact bond must be listed, a
+    broken one may be): a fast pass over blocks of them, then the general path for the
+    bonds it flagged in ``redo`` (antiparallel frame map, relative rotation above 0.089
+    rad, strength reached). Bonds not listed keep their rows of ``out`` (zero once broken).
 
     The fast pass works block by block through a small structure-of-arrays scratch, so
     that the arithmetic runs in SIMD lanes (see :func:`_corot_fast_chunk`). Both passes
-    share the
-    arithmetic, so the results do not depend on which pass computed a bond. Without
-    ``keep_floc`` the local forces are not stored (a broken bond's row is still zeroed).
+    share the arithmetic, so the results do not depend on which pass computed a bond.
+    Without ``keep_floc`` the local forces are not stored (a broken bond's row is still
+    zeroed).
     """
-    nbond = bi.shape[0]
-    nchunk = (nbond + _CHUNK - 1) // _CHUNK
+    nlive = live.shape[0]
+    nchunk = (nlive + _CHUNK - 1) // _CHUNK
     for ch in nb.prange(nchunk):
-        _corot_fast_chunk(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
-                          qea, qeb, bowing, intact, floc, out, redo, keep_floc)
+        _corot_fast_chunk(ch, nlive, live, bi, bj, pos, quat, L0, k, geom, strength,
+                          tau_factor, qea, qeb, bowing, intact, floc, out, redo, keep_floc)
     nbroken = 0
-    for b in nb.prange(nbond):
+    for a in nb.prange(nlive):
+        b = live[a]
         if redo[b]:
             nbroken += _corot_redo(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
                                    qea, qeb, bowing, intact, modes, break_step, step, floc,
@@ -735,6 +740,15 @@ class TimoshenkoBond(BondedLaw):
         self.floc = np.zeros((nb_, 12))
         self.fresh = np.ones(nb_, bool)
         self._redo = np.zeros(nb_, bool)  # co-rotational: bonds the fast pass left over
+        self._all = np.arange(nb_, dtype=np.int64)
+        self.live = self._all  # co-rotational: the bonds computed
+        self._broken = (-1, self._all[:0])  # (step, bonds broken in it) of the last compute
+
+    def compact(self, keep: np.ndarray) -> None:
+        """Compute only the bonds ``keep`` from now on (the intact ones; see
+        :meth:`BondedLaw.compact`). The co-rotational kernel skips the others; the
+        incremental one already skips broken bonds at the cost of a flag test."""
+        self.live = np.ascontiguousarray(keep, dtype=np.int64)
 
     # ------------------------------------------------------------------ step
     def compute(self, state, dt: float, step: int, time: float) -> int:
@@ -747,16 +761,24 @@ class TimoshenkoBond(BondedLaw):
                            self.strength, self.tau_factor, self.qea, self.qeb, self.bowing,
                            self.intact,
                            self.mode, self.break_step, step, self.floc, self.out, self._redo,
-                           self.store_local_forces)
+                           self.store_local_forces, self.live)
         else:
             kern = _incr_parallel if par else _incr_serial
             nbroken = kern(self.i, self.j, state.pos, state.omega, dt, self.L0,
                            self.k, self.geom, self.strength, self.tau_factor, self.qframe,
                            self.fresh, self.intact, self.mode, self.break_step, step,
                            self.floc, self.out)
-        if nbroken:
-            self.break_time[self.break_step == step] = time
+        if nbroken:  # among the bonds computed, not a scan of them all
+            live = self.live if self.formulation == "corotational" else self._all
+            idx = live[self.break_step[live] == step]
+            self.break_time[idx] = time
+            self._broken = (step, idx)
         return nbroken
+
+    def broken_at(self, step: int) -> np.ndarray:
+        if self._broken[0] == step:
+            return self._broken[1]
+        return super().broken_at(step)
 
     # ------------------------------------------------------------------ queries
     def local_forces(self) -> np.ndarray:

@@ -74,18 +74,19 @@ def bench_kernel(quick: bool) -> dict:
     for order in ("lattice", "shuffled"):
         sim, law = bonded_specimen(n, order=order)
         st = sim.state
+        redo = np.zeros(law.n_bonds, bool)  # the scalar block pass flags bonds in a mask
         args = (law.i, law.j, st.pos, st.quat, law.L0, law.k, law.geom, law.strength,
                 law.tau_factor, law.qea, law.qeb, law.bowing, law.intact, law.mode,
                 law.break_step, 0, law.floc, law.out)
         kernels = [("co-rotational, before", corot_serial_v0, corot_parallel_v0, ()),
                    ("co-rotational, scalar block pass", corot_serial_v1, corot_parallel_v1,
-                    (law._redo, True)),
+                    (redo, True)),
                    ("co-rotational, scalar block pass, no floc", corot_serial_v1,
-                    corot_parallel_v1, (law._redo, False)),
+                    corot_parallel_v1, (redo, False)),
                    ("co-rotational, now", T._corot_serial, T._corot_parallel,
-                    (law._redo, True, law.live)),
+                    (law._flag, law._nflag, True, law.live)),
                    ("co-rotational, now, no floc", T._corot_serial, T._corot_parallel,
-                    (law._redo, False, law.live))]
+                    (law._flag, law._nflag, False, law.live))]
         # one and two threads alternated over several rounds, best of each: the speed of
         # this shared machine drifts by tens of percent over minutes
         timing: dict = {}

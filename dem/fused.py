@@ -32,8 +32,8 @@ MIN_CHUNK = 4
 def _fused_loop(nsteps, step0, k0, dt, iota, corot, pos, vel, omega, quat, force, torque,
                 inv_m, inv_i, radius, fixed, prescribed, mass, bi, bj, L0, kb, geom, strength,
                 tau_factor, qea, qeb, bowing, qframe, fresh, intact, modes, break_step, floc,
-                out, redo, keep_floc, live, ptr, ent, lid, lf, lm, lramp, g, has_g, static,
-                tol2, confirm, min_steps, settle, below):
+                out, flag, nflag, keep_floc, live, ptr, ent, lid, lf, lm, lramp, g, has_g,
+                static, tol2, confirm, min_steps, settle, below):
     """Run up to ``nsteps`` steps; returns ``(taken, vmax2, bad, below, done)``: steps
     taken, the last squared top speed, 1 if a value went non-finite, the static
     counter, and 1 if the static criterion was met."""
@@ -45,8 +45,8 @@ def _fused_loop(nsteps, step0, k0, dt, iota, corot, pos, vel, omega, quat, force
         torque[:, :] = 0.0
         if corot:
             _corot_serial(bi, bj, pos, quat, L0, kb, geom, strength, tau_factor, qea, qeb,
-                          bowing, intact, modes, break_step, step, floc, out, redo, keep_floc,
-                          live)
+                          bowing, intact, modes, break_step, step, floc, out, flag, nflag,
+                          keep_floc, live)
         else:
             _incr_serial(bi, bj, pos, omega, dt, L0, kb, geom, strength, tau_factor, qframe,
                          fresh, intact, modes, break_step, step, floc, out)
@@ -109,7 +109,7 @@ class FusedRunner:
             st.radius, st.fixed, st.prescribed, st.mass, law.i, law.j, law.L0, law.k,
             law.geom, law.strength, law.tau_factor, law.qea, law.qeb, law.bowing,
             law.qframe, law.fresh, law.intact, law.mode, law.break_step, law.floc, law.out,
-            law._redo, law.store_local_forces, law.live, self.stage.ptr, self.stage.ent,
+            law._flag, law._nflag, law.store_local_forces, law.live, self.stage.ptr, self.stage.ent,
             self.lid, self.lf, self.lm, self.lramp, self.g, self.has_g, static is not None, tol2,
             int(confirm), int(min_steps), float(settle), int(below))
 

@@ -55,6 +55,13 @@ def test_compaction_changes_no_bit(formulation, monkeypatch):
     for key in a0:
         assert np.array_equal(a0[key], a1[key], equal_nan=True), key
     assert np.array_equal(l0.break_time, l1.break_time, equal_nan=True)
+    # the log (bonds found among those computed, not by a scan) holds every broken bond
+    # once, at the step and time the bond itself records
+    bonds = a1["bond"]
+    assert np.array_equal(np.sort(bonds), np.flatnonzero(~l1.intact))
+    assert np.array_equal(a1["step"], l1.break_step[bonds])
+    assert np.array_equal(a1["time"], l1.break_time[bonds])
+    assert np.all(np.isnan(l1.break_time[l1.intact]))
     # after the last compaction the gather index lists intact bonds only, and the
     # co-rotational kernel computes only those (plus the ones broken since)
     listed = np.unique(g1.ent >> 1)

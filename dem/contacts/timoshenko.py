@@ -339,7 +339,7 @@ _ROWS = 31  # rows of the block scratch (see _corot_fast_chunk)
 
 @nb.njit(cache=True, error_model="numpy")
 def _corot_fast_chunk(ch, nlive, live, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
-                      qea, qeb, bowing, intact, floc, out, redo, keep_floc):
+                      qea, qeb, bowing, intact, floc, out, flag, keep_floc):
     """Fast pass over work item ``ch`` (``_CHUNK`` bonds of the list ``live``), block by
     block, in three loops:
     a gather of each bond's particle and bond data into the rows of a block scratch
@@ -347,8 +347,12 @@ def _corot_fast_chunk(ch, nlive, live, bi, bj, pos, quat, L0, k, geom, strength,
     arithmetic on those contiguous rows alone (which the compiler turns into SIMD
     instructions, several bonds per instruction), and the store of the end loads. A
     separate compiled function, so the parallel driver's loop body stays opaque to
-    numba's parfor array analysis (which fails on the inlined tuple code)."""
+    numba's parfor array analysis (which fails on the inlined tuple code).
+
+    The intact bonds the fast pass cannot take (see :func:`_corotational_impl`) are
+    listed in ``flag[ch * _CHUNK:]``; returns how many."""
     t = np.empty((_ROWS, _BLOCK))
+    nflag = 0
     for b0 in range(ch * _CHUNK, min(nlive, (ch + 1) * _CHUNK), _BLOCK):
         m = min(_BLOCK, nlive - b0)
         for s in range(m):  # gather
@@ -394,7 +398,9 @@ def _corot_fast_chunk(ch, nlive, live, bi, bj, pos, quat, L0, k, geom, strength,
             b = live[b0 + s]
             exact = t[20, s] > 0.0
             held = intact[b] & exact
-            redo[b] = intact[b] & (not exact)
+            if intact[b] and not exact:
+                flag[ch * _CHUNK + nflag] = b
+                nflag += 1
             for r in range(12):
                 out[b, r] = t[r, s] if held else 0.0
             if keep_floc:
@@ -402,6 +408,7 @@ def _corot_fast_chunk(ch, nlive, live, bi, bj, pos, quat, L0, k, geom, strength,
                                     t[17, s], t[18, s], t[19, s]))
                 for r in range(12):
                     floc[b, r] = loc[r] if held else 0.0
+    return nflag
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -425,12 +432,14 @@ def _corot_redo(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qe
 
 
 def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
-                       bowing, intact, modes, break_step, step, floc, out, redo, keep_floc,
-                       live):
+                       bowing, intact, modes, break_step, step, floc, out, flag, nflag,
+                       keep_floc, live):
     """The bonds listed in ``live`` (sorted indices; every intact bond must be listed, a
     broken one may be): a fast pass over blocks of them, then the general path for the
-    bonds it flagged in ``redo`` (antiparallel frame map, relative rotation above 0.089
-    rad, strength reached). Bonds not listed keep their rows of ``out`` (zero once broken).
+    bonds it could not take (antiparallel frame map, relative rotation above 0.089 rad,
+    strength reached), which it lists per work item ``ch`` in ``flag[ch * _CHUNK:]``,
+    ``nflag[ch]`` of them. Bonds not listed in ``live`` keep their rows of ``out`` (zero
+    once broken). Returns how many bonds broke; :func:`_broken_now` lists them.
 
     The fast pass works block by block through a small structure-of-arrays scratch, so
     that the arithmetic runs in SIMD lanes (see :func:`_corot_fast_chunk`). Both passes
@@ -441,16 +450,30 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
     nlive = live.shape[0]
     nchunk = (nlive + _CHUNK - 1) // _CHUNK
     for ch in nb.prange(nchunk):
-        _corot_fast_chunk(ch, nlive, live, bi, bj, pos, quat, L0, k, geom, strength,
-                          tau_factor, qea, qeb, bowing, intact, floc, out, redo, keep_floc)
+        nflag[ch] = _corot_fast_chunk(ch, nlive, live, bi, bj, pos, quat, L0, k, geom,
+                                      strength, tau_factor, qea, qeb, bowing, intact, floc,
+                                      out, flag, keep_floc)
     nbroken = 0
-    for a in nb.prange(nlive):
-        b = live[a]
-        if redo[b]:
-            nbroken += _corot_redo(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
-                                   qea, qeb, bowing, intact, modes, break_step, step, floc,
-                                   out, keep_floc)
+    for ch in nb.prange(nchunk):
+        for a in range(ch * _CHUNK, ch * _CHUNK + nflag[ch]):
+            nbroken += _corot_redo(flag[a], bi, bj, pos, quat, L0, k, geom, strength,
+                                   tau_factor, qea, qeb, bowing, intact, modes, break_step,
+                                   step, floc, out, keep_floc)
     return nbroken
+
+
+@nb.njit(cache=True)
+def _broken_now(flag, nflag, nlive, break_step, step, nbroken):
+    """The ``nbroken`` bonds among the flagged ones of the last co-rotational pass that
+    broke in ``step`` (sorted)."""
+    idx = np.empty(nbroken, np.int64)
+    m = 0
+    for ch in range((nlive + _CHUNK - 1) // _CHUNK):
+        for a in range(ch * _CHUNK, ch * _CHUNK + nflag[ch]):
+            if break_step[flag[a]] == step:
+                idx[m] = flag[a]
+                m += 1
+    return idx[:m]
 
 
 @nb.njit(cache=True)
@@ -739,10 +762,11 @@ class TimoshenkoBond(BondedLaw):
         _initial_frames(i, j, state.pos, state.quat, self.qframe, self.qea, self.qeb)
         self.floc = np.zeros((nb_, 12))
         self.fresh = np.ones(nb_, bool)
-        self._redo = np.zeros(nb_, bool)  # co-rotational: bonds the fast pass left over
-        self._all = np.arange(nb_, dtype=np.int64)
-        self.live = self._all  # co-rotational: the bonds computed
-        self._broken = (-1, self._all[:0])  # (step, bonds broken in it) of the last compute
+        # co-rotational: the bonds the fast pass left to the general one, per work item
+        self._flag = np.zeros(nb_, np.int64)
+        self._nflag = np.zeros((nb_ + _CHUNK - 1) // _CHUNK, np.int64)
+        self.live = np.arange(nb_, dtype=np.int64)  # co-rotational: the bonds computed
+        self._broken = (-1, np.zeros(0, np.int64))  # (step, bonds broken) of the last compute
 
     def compact(self, keep: np.ndarray) -> None:
         """Compute only the bonds ``keep`` from now on (the intact ones; see
@@ -760,17 +784,20 @@ class TimoshenkoBond(BondedLaw):
             nbroken = kern(self.i, self.j, state.pos, state.quat, self.L0, self.k, self.geom,
                            self.strength, self.tau_factor, self.qea, self.qeb, self.bowing,
                            self.intact,
-                           self.mode, self.break_step, step, self.floc, self.out, self._redo,
-                           self.store_local_forces, self.live)
+                           self.mode, self.break_step, step, self.floc, self.out,
+                           self._flag, self._nflag, self.store_local_forces, self.live)
         else:
             kern = _incr_parallel if par else _incr_serial
             nbroken = kern(self.i, self.j, state.pos, state.omega, dt, self.L0,
                            self.k, self.geom, self.strength, self.tau_factor, self.qframe,
                            self.fresh, self.intact, self.mode, self.break_step, step,
                            self.floc, self.out)
-        if nbroken:  # among the bonds computed, not a scan of them all
-            live = self.live if self.formulation == "corotational" else self._all
-            idx = live[self.break_step[live] == step]
+        if nbroken:  # co-rotational: among the flagged bonds, not a scan of them all
+            if self.formulation == "corotational":
+                idx = _broken_now(self._flag, self._nflag, self.live.size, self.break_step,
+                                  step, nbroken)
+            else:
+                idx = np.flatnonzero(self.break_step == step)
             self.break_time[idx] = time
             self._broken = (step, idx)
         return nbroken

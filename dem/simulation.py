@@ -72,6 +72,10 @@ class Simulation:
         self.step_count = 0
         self.time = 0.0
         self.max_speed = 0.0
+        #: counts the times code outside the time step got control (each run's start,
+        #: after each operation): stages that keep bounds on how far particles moved
+        #: measure again when it changes
+        self.state_epoch = 0
         self._pipeline: Pipeline | None = None
         #: run small bonded structures through one compiled loop (same results, bit for bit)
         self.fuse_small_structures = True
@@ -281,6 +285,7 @@ class Simulation:
         integrate = leapfrog_parallel if st.n >= PARALLEL_PARTICLES else leapfrog_serial
         stages = pipe.stages
         ops = self.operations
+        self.state_epoch += 1
         for rec in self.recorders:
             rec.begin(self)
         if self.fuse_small_structures and self._uniform_time() and all(
@@ -305,6 +310,7 @@ class Simulation:
             for every, func in ops:
                 if self.step_count % every == 0:
                     func(self)
+                    self.state_epoch += 1
             if static is not None:
                 if vmax2 < tol2 and k + 1 >= static[2] and self.time >= static[3]:
                     below += 1
@@ -332,6 +338,7 @@ class Simulation:
             for every, func in ops:
                 if self.step_count % every == 0:
                     func(self)
+                    self.state_epoch += 1
             if done:
                 return k
         return steps

@@ -106,6 +106,57 @@ def test_engine_contacts_equal_brute_force_during_a_run():
     assert 1 < hm.engine().n_rebuilds < 300
 
 
+def test_contacts_equal_brute_force_within_one_run():
+    """The same inside one long run, where the list is kept by the displacement bound
+    (top speed times dt per step) and the particles are measured only when it passes
+    half the skin: checked by a stage that runs after the contacts, every step."""
+    rng = np.random.default_rng(4)
+    n = 250
+    r = rng.uniform(0.002, 0.005, n)
+    st = dem.ParticleState(rng.uniform(0, 0.06, (n, 3)), radius=r, density=2500.0,
+                           vel=rng.normal(0, 0.5, (n, 3)))
+    hm = HertzMindlin(E=1e7, nu=0.3, restitution=0.9, friction=0.3, skin=5e-4)
+    sim = dem.Simulation(st, dt=2e-6)
+    sim.add_contact_law(hm)
+    checks = []
+
+    class Check(dem.pipeline.Stage):
+        name = "check"
+
+        def apply(self, sim):
+            i, j, _, _ = hm.contacts()
+            want = {tuple(p) for p in brute_force_pairs(st.pos, r, 0.0)}
+            checks.append((set(zip(i.tolist(), j.tolist())) == want, len(want)))
+
+    sim.add_stage(Check())
+    sim.run(1)
+    det = hm.engine().detector
+    measured = []
+    measure = det.displacement
+    det.displacement = lambda pos: measured.append(1) or measure(pos)
+    sim.run(400)
+    assert len(checks) == 401 and all(ok for ok, _ in checks)
+    assert sum(m for _, m in checks) > 1000
+    rebuilds = hm.engine().n_rebuilds
+    assert 1 < rebuilds < 400
+    assert len(measured) < 400 - rebuilds  # most steps needed no measurement
+
+
+def test_particle_moved_between_runs_is_found():
+    """Moving a particle by hand between runs (no speed to bound it) still updates the list."""
+    st = dem.ParticleState(np.array([[0.0, 0, 0], [0.1, 0.0, 0]]), radius=0.01,
+                           density=2500.0)
+    hm = HertzMindlin(E=1e7, nu=0.3, restitution=0.5, friction=0.5, skin=1e-3)
+    sim = dem.Simulation(st, dt=1e-5)
+    sim.add_contact_law(hm)
+    sim.run(10)
+    assert hm.contacts()[0].size == 0
+    st.pos[1] = (0.0199, 0.0, 0.0)
+    sim.run(1)
+    i, j, ov, _ = hm.contacts()
+    assert (i.tolist(), j.tolist()) == ([0], [1]) and ov[0] == pytest.approx(1e-4)
+
+
 def _sliding_pair(skin, detector="cell"):
     st = dem.ParticleState(np.array([[0.0, 0, 0], [0.0199, 0.0, 0]]), radius=0.01,
                            density=2500.0, vel=np.array([[0.0, 0.05, 0], [0.0, -0.05, 0]]))

@@ -78,12 +78,13 @@ def _make_loops(kernel):
             ov = ri + rj - dist
             oe = ov - ov0[b]  # effective overlap: the law's delta - delta_0
             if not oe > 0.0 or dist == 0.0:
-                for k in range(hist.shape[1]):
-                    hist[b, k] = 0.0
-                for k in range(12):
-                    out[b, k] = 0.0
-                overlap_out[b] = 0.0
-                continue
+                if overlap_out[b] != 0.0:  # it touched last step: its loads and history end
+                    for k in range(hist.shape[1]):
+                        hist[b, k] = 0.0
+                    for k in range(12):
+                        out[b, k] = 0.0
+                    overlap_out[b] = 0.0
+                continue  # else they are zero already (see ContactEngine._rebuild)
             n = (dx / dist, dy / dist, dz / dist)
             ai = ri - 0.5 * ov
             aj = rj - 0.5 * ov
@@ -240,8 +241,8 @@ def _csr_rows(ends: np.ndarray, codes: np.ndarray, n: int):
 
 
 def _remap(old_keys, old_hist, new_keys, new_hist) -> None:
-    """Copy history rows of contacts present in both sorted key lists."""
-    if old_keys.size == 0 or new_keys.size == 0 or new_hist.shape[1] == 0:
+    """Copy history rows (or values) of contacts present in both sorted key lists."""
+    if old_keys.size == 0 or new_keys.size == 0 or new_hist.size == 0:
         return
     pos = np.searchsorted(old_keys, new_keys)
     pos = np.minimum(pos, old_keys.size - 1)
@@ -285,6 +286,9 @@ class ContactEngine:
         self.woverlap = np.zeros(0)
         self.out = np.zeros((0, 12))
         self.n_rebuilds = 0
+        self._travel = math.inf  # bound of the displacement since the last build (m)
+        self._travel_step = -1
+        self._epoch = -1
         self._exclusion_dirty = True
         self._walls_version = -1
         self._n = -1
@@ -386,6 +390,10 @@ class ContactEngine:
         keys = ci * n + cj
         hist = np.zeros((ci.size, self.nh))
         _remap(self.keys, self.hist, keys, hist)
+        # the pair loop zeroes a pair's loads and history only when it stops touching, so
+        # a listed pair with zero overlap must have zero history: the overlaps move along
+        overlap = np.zeros(ci.size)
+        _remap(self.keys, self.overlap, keys, overlap)
         self.ci, self.cj, self.keys, self.hist = ci, cj, keys, hist
         self.ov0 = _lookup(self.ref_keys, self.ref_overlap, keys)
         # walls
@@ -402,7 +410,7 @@ class ContactEngine:
         self.wp, self.wk, self.wkeys, self.whist = wp, wk, wkeys, whist
         m, mw = ci.size, wp.size
         self.out = np.zeros((m + mw, 12))
-        self.overlap = np.zeros(m)
+        self.overlap = overlap
         self.woverlap = np.zeros(mw)
         self.wcpoint = np.zeros((mw, 3))
         ends = np.concatenate([ci, cj, wp])
@@ -412,6 +420,27 @@ class ContactEngine:
         self._offset_at_build = np.array([w.offset for w in self.wall_list]).reshape(-1, 3)
         self._exclusion_dirty = True
         self.n_rebuilds += 1
+
+    def _needs_rebuild(self, sim, wall_moved: float) -> bool:
+        """True when some particle may have moved more than ``skin / 2 - wall_moved``
+        since the last build. Each step adds the integrator's top speed times ``dt`` to an
+        upper bound of the displacement; the particles are measured only when that bound
+        passes the limit (the bound then restarts from the measured value), or when code
+        outside the time step ran (the start of a run, an operation) and may have moved
+        them."""
+        half = 0.5 * self.detector.skin - wall_moved
+        if half <= 0.0:
+            return True
+        if self._epoch != sim.state_epoch:
+            self._epoch = sim.state_epoch
+            self._travel = math.inf
+        elif sim.step_count > self._travel_step:
+            self._travel += sim.max_speed * sim.dt
+        self._travel_step = sim.step_count
+        if self._travel <= half:
+            return False
+        self._travel = self.detector.displacement(sim.state.pos)
+        return not self._travel <= half
 
     def _update_exclusion(self, n: int) -> None:
         """Exclude every listed pair an intact bond joins; the contact loop runs over the
@@ -467,9 +496,11 @@ class ContactEngine:
                 np.array([w.offset for w in self.wall_list]) - self._offset_at_build, axis=1)))
         else:
             wall_moved = 0.0
-        if self._force_rebuild or self.detector.needs_rebuild(st.pos, wall_moved):
+        if self._force_rebuild or self._needs_rebuild(sim, wall_moved):
             self._force_rebuild = False
             self._rebuild(st)
+            self._travel = 0.0
+            self._travel_step = sim.step_count
         if self._exclusion_dirty:
             self._update_exclusion(st.n)
         dt = sim.dt

@@ -9,6 +9,7 @@ then. Subclasses implement :meth:`Detector.build`.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 
 import numba as nb
@@ -78,6 +79,13 @@ class Detector(ABC):
         if half <= 0.0:
             return True
         return bool(max_displacement2(pos, self._ref) > half * half)
+
+    def displacement(self, pos: np.ndarray) -> float:
+        """Largest displacement (m) of any particle since the last build; inf before the
+        first build or on a non-finite position."""
+        if self._ref is None or self._ref.shape != pos.shape:
+            return math.inf
+        return math.sqrt(max_displacement2(pos, self._ref))
 
     def update(self, pos: np.ndarray, radius: np.ndarray, force: bool = False,
                extra: float = 0.0) -> bool:

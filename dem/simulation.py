@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 
 import numpy as np
@@ -76,6 +77,11 @@ class Simulation:
         #: after each operation): stages that keep bounds on how far particles moved
         #: measure again when it changes
         self.state_epoch = 0
+        #: time each stage (and the integrator, the operations) while True: wall seconds
+        #: summed per name in ``stage_times`` (see :meth:`profile`); no fused loop then
+        self.profile_stages = False
+        self.stage_times: dict[str, float] = {}
+        self.profiled_steps = 0
         self._pipeline: Pipeline | None = None
         #: run small bonded structures through one compiled loop (same results, bit for bit)
         self.fuse_small_structures = True
@@ -288,7 +294,14 @@ class Simulation:
         self.state_epoch += 1
         for rec in self.recorders:
             rec.begin(self)
-        if self.fuse_small_structures and self._uniform_time() and all(
+        timed = self.profile_stages
+        if timed:
+            prof = self.stage_times
+            names = [s.name for s in stages] + ["integrator", "operations"]
+            for name in names:
+                prof.setdefault(name, 0.0)
+            clock = time.perf_counter
+        if not timed and self.fuse_small_structures and self._uniform_time() and all(
                 every >= MIN_CHUNK for every, _ in ops):
             fused = fused_runner(self, stages)
             if fused is not None:
@@ -297,11 +310,22 @@ class Simulation:
         if static is not None:
             tol2 = static[0] ** 2
         for k in range(steps):
-            for s in stages:
-                s.apply(self)
+            if timed:
+                for s, name in zip(stages, names):
+                    t0 = clock()
+                    s.apply(self)
+                    prof[name] += clock() - t0
+                t0 = clock()
+            else:
+                for s in stages:
+                    s.apply(self)
             vmax2, bad = integrate(st.pos, st.vel, st.omega, st.quat, st.force, st.torque,
                                    inv_m, inv_i, st.radius, st.fixed, st.prescribed, dt,
                                    self.damping)
+            if timed:
+                t1 = clock()
+                prof["integrator"] += t1 - t0
+                self.profiled_steps += 1
             self.step_count += 1
             self.time = self.step_count * dt if self._uniform_time() else self.time + dt
             if bad:
@@ -311,6 +335,8 @@ class Simulation:
                 if self.step_count % every == 0:
                     func(self)
                     self.state_epoch += 1
+            if timed:
+                prof["operations"] += clock() - t1
             if static is not None:
                 if vmax2 < tol2 and k + 1 >= static[2] and self.time >= static[3]:
                     below += 1
@@ -342,6 +368,16 @@ class Simulation:
             if done:
                 return k
         return steps
+
+    def profile(self) -> list[dict]:
+        """Where the time of the steps run with ``profile_stages = True`` went: one row
+        per stage (in pipeline order), then the integrator and the operations, with wall
+        seconds, milliseconds per step and share of the total."""
+        total = sum(self.stage_times.values())
+        n = max(self.profiled_steps, 1)
+        return [{"stage": name, "s": t, "ms_per_step": 1e3 * t / n,
+                 "share": t / total if total > 0 else 0.0}
+                for name, t in self.stage_times.items()]
 
     def _uniform_time(self) -> bool:
         return True

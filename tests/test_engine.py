@@ -29,6 +29,34 @@ def test_pipeline_runs_only_what_the_scene_needs():
                                    "leapfrog integrator + non-viscous damping 0.2"]
 
 
+def test_stage_profile_accounts_for_every_stage_and_changes_nothing():
+    """With ``profile_stages`` each stage, the integrator and the operations are timed in
+    pipeline order (the small structure then runs through the stage loop, not the fused
+    one); the results are the same to the last bit."""
+    import time
+
+    runs = []
+    for timed in (False, True):
+        sim, _ = _cantilever(gravity=(0, 0, -9.81))
+        sim.add_load(4, force=(0, 1.0, 0))
+        calls = []
+        sim.add_operation(lambda s, calls=calls: calls.append(s.step_count), every=50)
+        sim.profile_stages = timed
+        t0 = time.perf_counter()
+        sim.run(500)
+        wall = time.perf_counter() - t0
+        runs.append(sim.state.pos.copy())
+    rows = sim.profile()
+    assert [r["stage"] for r in rows] == ["reset loads", "bonds: timoshenko (4)", "point loads",
+                                          "gravity", "integrator", "operations"]
+    assert sim.profiled_steps == 500 and len(calls) == 10
+    assert all(r["s"] > 0.0 for r in rows)
+    assert sum(r["s"] for r in rows) <= wall
+    assert sum(r["share"] for r in rows) == pytest.approx(1.0)
+    assert rows[1]["ms_per_step"] == pytest.approx(1e3 * rows[1]["s"] / 500)
+    assert np.array_equal(runs[0], runs[1])
+
+
 def test_csr_gather_equals_scatter_add():
     rng = np.random.default_rng(0)
     n, nb_ = 500, 3000

@@ -416,7 +416,8 @@ def bench_compress(quick: bool) -> dict:
     timed after a warm-up run; the reference-cylinder figure is an extrapolation."""
     steps = 1000 if quick else 3000
     code = """
-import json, resource, sys, time
+import json, sys, time
+from benchmarks.memory import peak_mib
 from dem.lab.reference import default_cache
 from dem.lab.specimens import small_cylinder
 from dem.lab.parameters import BondedMaterial
@@ -432,7 +433,7 @@ res = test.run(StopCriteria(post_peak=None, max_strain=1.0, max_steps=int(sys.ar
 print(json.dumps({"particles": spec.n, "steps": res.info["steps"],
   "run_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
   "describe": test.describe(),
-  "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+  "peak_rss_MiB": peak_mib()}))
 """
     out = {"rows": []}
     for threads in (1, 2):
@@ -466,7 +467,8 @@ def bench_reference(quick: bool) -> dict:
     process's peak memory. ``quick`` stops at 0.0004."""
     strain = 0.0004 if quick else 0.0025
     code = """
-import json, resource, sys, time
+import json, sys, time
+from benchmarks.memory import peak_mib
 from dem.lab.reference import default_cache
 from dem.lab.specimens import reference_cylinder
 from dem.lab.parameters import BondedMaterial
@@ -476,6 +478,7 @@ spec = reference_cylinder(seed=1, cache=default_cache(), verbose=False)
 test = CompressionTest(spec, BondedMaterial.reference(dt=1e-7))
 setup = time.perf_counter() - t0
 sim, mon = test.sim, test.monitor
+sim.profile_stages = True  # a dozen clock reads per step of about 4 ms
 mon(sim)
 stretches, t1 = [], time.perf_counter()
 while mon.last["strain"] < float(sys.argv[1]):
@@ -488,7 +491,8 @@ print(json.dumps({"particles": spec.n, "bonds": test.n_bonds0, "steps": sim.step
   "broken_pct": 100 * (1 - mon.last["bonds_intact"] / test.n_bonds0),
   "setup_s": setup, "run_s": run, "ms_per_step": 1e3 * run / sim.step_count,
   "ms_per_step_by_2500": stretches, "describe": test.describe(),
-  "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+  "profile": [(r["stage"], round(r["ms_per_step"], 3)) for r in sim.profile()],
+  "peak_rss_MiB": peak_mib()}))
 """
     env = dict(os.environ, NUMBA_NUM_THREADS="2")
     p = subprocess.run([sys.executable, "-c", code, str(strain)], capture_output=True,
@@ -498,13 +502,15 @@ print(json.dumps({"particles": spec.n, "bonds": test.n_bonds0, "steps": sim.step
         return {"skipped": p.stderr[-600:]}
     r = json.loads(line[-1])
     desc = r.pop("describe")
+    profile = r.pop("profile")
     # the issue's figure: 25,000 steps (nominal strain 0.0025 from the plate travel; the
     # measured strain, from the height with the plates' overlaps, lags behind it)
     r["first_25000_steps_s"] = 2.5 * sum(r["ms_per_step_by_2500"][:10])
     r["threads"] = 2
     r["target_s"] = 120.0
     r["lammps_2_ranks_ms_per_step"] = 8.6
-    return {"rows": [r], "describe": "; ".join(desc)}
+    return {"rows": [r], "describe": "; ".join(desc),
+            "profile_ms_per_step": "; ".join(f"{k} {v:g}" for k, v in profile)}
 
 
 SECTIONS = {"kernel": bench_kernel, "small": bench_small, "contacts": bench_contacts,

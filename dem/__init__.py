@@ -26,6 +26,10 @@ import os
 if "OMP_WAIT_POLICY" not in os.environ:
     os.environ.setdefault("GOMP_SPINCOUNT", "30000")
 
+from .vector_width import prefer_wide_vectors  # noqa: E402
+
+prefer_wide_vectors()  # before numba compiles anything: see dem.vector_width
+
 from .contacts import BondedLaw, TimoshenkoBond  # noqa: E402
 from .errors import DemError, InputError, InstabilityError, NotStaticError, SingularStructureError  # noqa: E402
 from .pipeline import Stage  # noqa: E402

@@ -8,6 +8,7 @@ threads x bonds / CPU seconds, the throughput the same work would give with ever
 on its own idle core: a projection, not a measurement). Sections:
 
 kernel     bond-steps/s of the TBBM kernels (old vs new, 1 and 2 threads, particle order)
+vector_width  the TBBM kernel with 512-bit against 256-bit vectors (one process each)
 small      per-step cost of tiny structures: stage loop against the fused loop
 contacts   contact-steps/s of Hertz-Mindlin on a packed bed (search included)
 scaling    cost of a whole step against particle count (1,000 to 100,000)
@@ -513,8 +514,58 @@ print(json.dumps({"particles": spec.n, "bonds": test.n_bonds0, "steps": sim.step
             "profile_ms_per_step": "; ".join(f"{k} {v:g}" for k, v in profile)}
 
 
-SECTIONS = {"kernel": bench_kernel, "small": bench_small, "contacts": bench_contacts,
-            "scaling": bench_scaling,
+def bench_vector_width(quick: bool) -> dict:
+    """The co-rotational kernel compiled for 512-bit vectors (what ``import dem`` sets on a
+    processor with AVX-512 at full clock) against 256-bit ones (``DEM_VECTOR_WIDTH=256``):
+    the width is a process setting, so each is timed in its own process, the two
+    alternated over several rounds, best of each; outputs compared bit for bit."""
+    code = """
+import hashlib, json, numba
+from numba.core import config
+from dem.contacts import timoshenko as T
+from benchmarks.run import bonded_specimen, best
+sim, law = bonded_specimen(20000, order="lattice")
+st = sim.state
+args = (law.i, law.j, st.pos, st.quat, law.L0, law.k, law.geom, law.strength,
+        law.tau_factor, law.qea, law.qeb, law.bowing, law.intact, law.mode,
+        law.break_step, 0, law.floc, law.out, law._flag, law._nflag, False, law.live)
+res = {}
+for th in (1, 2):
+    numba.set_num_threads(th)
+    k = T._corot_serial if th == 1 else T._corot_parallel
+    res[th] = best(lambda k=k: k(*args), 7)[0] / law.n_bonds * 1e9
+print(json.dumps({"features": config.CPU_FEATURES, "bonds": law.n_bonds, "ns": res,
+                  "out_sha1": hashlib.sha1(law.out.tobytes()).hexdigest()}))
+"""
+    rounds = 1 if quick else 3
+    got: dict = {}
+    for _ in range(rounds):
+        for width in ("512", "256"):
+            env = dict(os.environ, NUMBA_NUM_THREADS="2")
+            env.pop("DEM_VECTOR_WIDTH", None)
+            if width == "256":
+                env["DEM_VECTOR_WIDTH"] = "256"
+            p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                               timeout=900, cwd=HERE.parent, env=env)
+            line = [x for x in p.stdout.splitlines() if x.startswith("{")]
+            if not line:
+                return {"skipped": p.stderr[-600:]}
+            r = json.loads(line[-1])
+            if width == "512" and r["features"] is None:
+                return {"skipped": "no AVX-512 at full clock here: import dem keeps 256 bits"}
+            g = got.setdefault(width, {"ns": {}, "sha": set()})
+            for th, v in r["ns"].items():
+                g["ns"][th] = min(g["ns"].get(th, np.inf), v)
+            g["sha"].add(r["out_sha1"])
+    rows = [{"vectors": f"{w}-bit", "threads": int(th), "ns_per_bond_wall": v,
+             "Mbond_steps_per_s_wall": 1e3 / v}
+            for w in ("512", "256") for th, v in sorted(got[w]["ns"].items())]
+    same = got["512"]["sha"] == got["256"]["sha"] and len(got["512"]["sha"]) == 1
+    return {"rows": rows, "outputs_identical": same, "rounds": rounds}
+
+
+SECTIONS = {"kernel": bench_kernel, "vector_width": bench_vector_width,
+            "small": bench_small, "contacts": bench_contacts, "scaling": bench_scaling,
             "skip": bench_skip, "accuracy": bench_accuracy, "stability": bench_stability,
             "energy": bench_energy, "compress": bench_compress,
             "reference": bench_reference, "compress_accuracy": bench_compress_accuracy}

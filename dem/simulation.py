@@ -75,7 +75,8 @@ class Simulation:
         self.max_speed = 0.0
         #: counts the times code outside the time step got control (each run's start,
         #: after each operation): stages that keep bounds on how far particles moved
-        #: measure again when it changes
+        #: measure again when it changes. A user stage that moves particles itself (not
+        #: through forces) must add 1 to it.
         self.state_epoch = 0
         #: time each stage (and the integrator, the operations) while True: wall seconds
         #: summed per name in ``stage_times`` (see :meth:`profile`); no fused loop then

@@ -31,7 +31,8 @@ def _chain(n=40, seed=0):
     pos = np.cumsum(0.01 * (np.eye(3)[rng.integers(0, 3, n)] + 0.1 * rng.standard_normal((n, 3))),
                     axis=0)
     st = dem.ParticleState(pos, radius=0.004, density=2700)
-    law = dem.TimoshenkoBond(E=70e9, nu=0.3, radius=0.003, breakable=False)
+    law = dem.TimoshenkoBond(E=70e9, nu=0.3, radius=0.003, breakable=False,
+                             store_local_forces=True)  # the fast pass's own output
     law.bind(st, np.arange(n - 1), np.arange(1, n))
     return st, law
 
@@ -57,7 +58,8 @@ def test_fast_and_general_paths_agree(angle):
 
 def test_breaking_bond_goes_through_the_general_path():
     st, law0 = _chain(5)
-    law = dem.TimoshenkoBond(E=70e9, nu=0.3, radius=0.003, strength=(1e6, 1e6, 1e6))
+    law = dem.TimoshenkoBond(E=70e9, nu=0.3, radius=0.003, strength=(1e6, 1e6, 1e6),
+                             store_local_forces=True)
     law.bind(st, np.arange(4), np.arange(1, 5))
     st.pos[4] += [0.0, 0.0, 1e-3]  # bends the last bond well past its strength
     n = law.compute(st, 1e-6, 7, 0.0)

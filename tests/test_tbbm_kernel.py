@@ -45,7 +45,7 @@ def test_end_forces_are_in_equilibrium(formulation):
     total = ma + mb + np.cross(chord, fb)
     tol = 1e-10 if formulation == "corotational" else 1e-3  # incremental: shear uses L0
     assert np.abs(total).max() < tol * np.abs(np.concatenate([ma, mb])).max()
-    f = law.floc[0]
+    f = law.local_forces()[0]
     if formulation == "corotational":
         assert f[5] + f[11] == pytest.approx(np.linalg.norm(chord) * f[1], rel=1e-12)
         assert f[4] + f[10] == pytest.approx(-np.linalg.norm(chord) * f[2], rel=1e-12)

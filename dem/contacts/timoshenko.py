@@ -697,10 +697,13 @@ class TimoshenkoBond(BondedLaw):
         (the beam-column effect). It changes nothing to first order, and makes
         even a single bond follow the elastica to second order in the rotations.
     store_local_forces
-        Co-rotational only: False skips writing the local end forces ``floc`` every step
-        (about 15 % of the kernel's time); :meth:`local_forces` and :meth:`stresses` then
-        compute them from the current configuration when asked (a total formulation has
-        no force history). The incremental formulation always stores them (its history).
+        Co-rotational only: True writes the local end forces ``floc`` every step; the
+        default (None, False for the co-rotational formulation) skips that write (96 bytes
+        per bond and step, 8 % of the kernel's time in cache and more where the bonds come
+        from memory), and :meth:`local_forces` and :meth:`stresses` compute them from the
+        current configuration when asked (a total formulation has no force history). Read
+        them through :meth:`local_forces`, not ``floc``. The incremental formulation always
+        stores them (its history).
     """
 
     name = "timoshenko"
@@ -709,7 +712,8 @@ class TimoshenkoBond(BondedLaw):
                  strength=(np.inf, np.inf, np.inf), cov=(0.0, 0.0, 0.0), seed: int | None = 0,
                  formulation: str = "corotational", shear_stress: str = "uniform",
                  breakable: bool = True, bowing: bool = True,
-                 store_local_forces: bool = True, strength_distribution: str = "truncated"):
+                 store_local_forces: bool | None = None,
+                 strength_distribution: str = "truncated"):
         self.E = check_positive("E (bond Young's modulus)", E)
         self.nu = check_range("nu (bond Poisson's ratio)", nu, -1.0, 0.5,
                               low_inclusive=False, high_inclusive=False)
@@ -728,6 +732,7 @@ class TimoshenkoBond(BondedLaw):
         self.breakable = breakable
         self.bowing = bool(bowing)
         self.store_local_forces = bool(store_local_forces) or formulation == "incremental"
+        # (None and False alike: only the incremental formulation needs them stored)
         self.strength_distribution = strength_distribution
         draw_strengths(1, self.strength_mean, self.cov, seed, strength_distribution)  # validate
 
@@ -766,6 +771,7 @@ class TimoshenkoBond(BondedLaw):
         self._flag = np.zeros(nb_, np.int64)
         self._nflag = np.zeros((nb_ + _CHUNK - 1) // _CHUNK, np.int64)
         self.live = np.arange(nb_, dtype=np.int64)  # co-rotational: the bonds computed
+        _LAST_STATE[self] = state  # local_forces() on demand, also after a fused run
         self._broken = (-1, np.zeros(0, np.int64))  # (step, bonds broken) of the last compute
 
     def compact(self, keep: np.ndarray) -> None:
@@ -776,7 +782,7 @@ class TimoshenkoBond(BondedLaw):
 
     # ------------------------------------------------------------------ step
     def compute(self, state, dt: float, step: int, time: float) -> int:
-        if not self.store_local_forces:
+        if not self.store_local_forces and _LAST_STATE.get(self) is not state:
             _LAST_STATE[self] = state  # for local_forces() on demand
         par = self.n_bonds >= PARALLEL_THRESHOLD
         if self.formulation == "corotational":

@@ -47,7 +47,7 @@ def sweep_through_vertical(formulation: str, steps: int = 480, half_angle: float
     law.compute(st, dt, 1, dt)
     st.vel[:] = 0.0
     st.omega[:] = 0.0
-    f0 = law.floc[0].copy()
+    f0 = law.local_forces()[0].copy()
     g0 = law.out[0].copy()
     p0 = st.pos.copy()
     q0 = st.quat.copy()
@@ -64,7 +64,7 @@ def sweep_through_vertical(formulation: str, steps: int = 480, half_angle: float
         st.pos[:] = new
         st.quat[:] = _qmul(np.broadcast_to(q, q0.shape), q0)
         law.compute(st, dt, k + 1, (k + 1) * dt)
-        f = law.floc[0]
+        f = law.local_forces()[0]
         g = law.out[0]
         g_exp = np.concatenate([Rm @ g0[3 * m:3 * m + 3] for m in range(4)])
         worst_local = max(worst_local, np.max(np.abs(f - f0)) / np.max(np.abs(f0)))

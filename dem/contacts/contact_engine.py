@@ -32,159 +32,109 @@ rebuilds keep them; every other pair is unchanged (``delta_0 = 0``).
 
 from __future__ import annotations
 
+import hashlib
+import importlib.util
 import math
+import os
+import sys
+from pathlib import Path
 
 import numba as nb
 import numpy as np
 
 from ..gather import gather
-from ..quaternion import cross
 from ..walls import MeshWall, PlaneWall, mesh_topology
+from . import contact_loops
 from .detection import make_detector
-from .geometry import closest_on_tri, owns_contact
 from .wall_detection import plane_candidates, triangle_candidates
 
 PARALLEL_CONTACTS = 8192
 _LOOPS: dict = {}
+_LOOP_SOURCE = Path(contact_loops.__file__).read_text()
 
 
-@nb.njit(cache=True, inline="always")
-def _inward_normal(verts, faces, t):
-    """Minus the unit face normal (right-hand rule): into a closed outward-wound mesh."""
-    a, b, c = faces[t, 0], faces[t, 1], faces[t, 2]
-    u = (verts[b, 0] - verts[a, 0], verts[b, 1] - verts[a, 1], verts[b, 2] - verts[a, 2])
-    v = (verts[c, 0] - verts[a, 0], verts[c, 1] - verts[a, 1], verts[c, 2] - verts[a, 2])
-    w = cross(u, v)
-    ln = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
-    return (-w[0] / ln, -w[1] / ln, -w[2] / ln)
-
-
-def _make_loops(kernel):
-    """Compile (once per kernel and process) the pair and wall loops around ``kernel``."""
-
-    def pp_loop(active, ci, cj, ov0, pos, vel, omega, radius, mass, material, nmat, params,
-                hist, dt, out, overlap_out):
-        touching = 0
-        for a in nb.prange(active.shape[0]):
-            b = active[a]
-            i = ci[b]
-            j = cj[b]
-            dx = pos[j, 0] - pos[i, 0]
-            dy = pos[j, 1] - pos[i, 1]
-            dz = pos[j, 2] - pos[i, 2]
-            dist = math.sqrt(dx * dx + dy * dy + dz * dz)
-            ri = radius[i]
-            rj = radius[j]
-            ov = ri + rj - dist
-            oe = ov - ov0[b]  # effective overlap: the law's delta - delta_0
-            if not oe > 0.0 or dist == 0.0:
-                if overlap_out[b] != 0.0:  # it touched last step: its loads and history end
-                    for k in range(hist.shape[1]):
-                        hist[b, k] = 0.0
-                    for k in range(12):
-                        out[b, k] = 0.0
-                    overlap_out[b] = 0.0
-                continue  # else they are zero already (see ContactEngine._rebuild)
-            n = (dx / dist, dy / dist, dz / dist)
-            ai = ri - 0.5 * ov
-            aj = rj - 0.5 * ov
-            wi = (omega[i, 0], omega[i, 1], omega[i, 2])
-            wj = (omega[j, 0], omega[j, 1], omega[j, 2])
-            ui = cross(wi, (ai * n[0], ai * n[1], ai * n[2]))
-            uj = cross(wj, (-aj * n[0], -aj * n[1], -aj * n[2]))
-            vr = (vel[i, 0] + ui[0] - vel[j, 0] - uj[0], vel[i, 1] + ui[1] - vel[j, 1] - uj[1],
-                  vel[i, 2] + ui[2] - vel[j, 2] - uj[2])
-            vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]
-            vt = (vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2])
-            reff = ri * rj / (ri + rj)
-            meff = mass[i] * mass[j] / (mass[i] + mass[j])
-            row = material[i] * nmat + material[j]
-            fn, ft, ti, tj = kernel(params, row, hist, b, oe, n, vn, vt, wi, wj, ri, rj,
-                                    reff, meff, dt)
-            fi = (-fn * n[0] + ft[0], -fn * n[1] + ft[1], -fn * n[2] + ft[2])
-            mi = cross((ai * n[0], ai * n[1], ai * n[2]), fi)
-            mj = cross((aj * n[0], aj * n[1], aj * n[2]), fi)  # (-aj n) x (-fi)
-            for k in range(3):
-                out[b, k] = fi[k]
-                out[b, 3 + k] = mi[k] + ti[k]
-                out[b, 6 + k] = -fi[k]
-                out[b, 9 + k] = mj[k] + tj[k]
-            overlap_out[b] = oe
-            touching += 1
-        return touching
-
-    def pw_loop(wp, wk, npl, plane_pt, plane_n, verts, faces, face_edges, edge_ptr,
-                edge_tris, vert_ptr, vert_tris, prim_vel, prim_mat, pos, vel, omega, radius,
-                mass, material, nmat, params, hist, dt, out, row0, cpoint, overlap_out):
-        zero = (0.0, 0.0, 0.0)
-        touching = 0
-        for b in nb.prange(wp.shape[0]):
-            p = wp[b]
-            k = wk[b]
-            x = (pos[p, 0], pos[p, 1], pos[p, 2])
-            r = radius[p]
-            ov = 0.0
-            if k < npl:
-                d = ((x[0] - plane_pt[k, 0]) * plane_n[k, 0] + (x[1] - plane_pt[k, 1])
-                     * plane_n[k, 1] + (x[2] - plane_pt[k, 2]) * plane_n[k, 2])
-                ov = r - d
-                n = (-plane_n[k, 0], -plane_n[k, 1], -plane_n[k, 2])
-                arm = d
-            else:
-                t = k - npl
-                q, region = closest_on_tri(x, verts, faces, t)
-                dvec = (q[0] - x[0], q[1] - x[1], q[2] - x[2])
-                dist = math.sqrt(dvec[0] ** 2 + dvec[1] ** 2 + dvec[2] ** 2)
-                if r - dist > 0.0 and owns_contact(
-                        x, verts, faces, face_edges, edge_ptr, edge_tris, vert_ptr, vert_tris,
-                        t, region):
-                    ov = r - dist
-                    if dist > 1e-12 * r:
-                        n = (dvec[0] / dist, dvec[1] / dist, dvec[2] / dist)
-                    else:  # centre on the surface: push out along the face normal
-                        n = _inward_normal(verts, faces, t)
-                    arm = dist
-                else:
-                    n = zero
-                    arm = 0.0
-            if not ov > 0.0:
-                for m in range(hist.shape[1]):
-                    hist[b, m] = 0.0
-                for m in range(12):
-                    out[row0 + b, m] = 0.0
-                overlap_out[b] = 0.0
-                continue
-            wi = (omega[p, 0], omega[p, 1], omega[p, 2])
-            ui = cross(wi, (arm * n[0], arm * n[1], arm * n[2]))
-            vr = (vel[p, 0] + ui[0] - prim_vel[k, 0], vel[p, 1] + ui[1] - prim_vel[k, 1],
-                  vel[p, 2] + ui[2] - prim_vel[k, 2])
-            vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]
-            vt = (vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2])
-            row = material[p] * nmat + prim_mat[k]
-            fn, ft, ti, _ = kernel(params, row, hist, b, ov, n, vn, vt, wi, zero, r, 0.0, r,
-                                   mass[p], dt)
-            fi = (-fn * n[0] + ft[0], -fn * n[1] + ft[1], -fn * n[2] + ft[2])
-            mi = cross((arm * n[0], arm * n[1], arm * n[2]), fi)
-            for m in range(3):
-                out[row0 + b, m] = fi[m]
-                out[row0 + b, 3 + m] = mi[m] + ti[m]
-                out[row0 + b, 6 + m] = 0.0
-                out[row0 + b, 9 + m] = 0.0
-                cpoint[b, m] = x[m] + arm * n[m]
-            overlap_out[b] = ov
-            touching += 1
-        return touching
-
-    return {
-        "pp": (nb.njit(pp_loop), nb.njit(parallel=True)(pp_loop)),
-        "pw": (nb.njit(pw_loop), nb.njit(parallel=True)(pw_loop)),
-    }
-
-
-def loops_for(kernel):
+def loops_for(kernel) -> dict:
+    """The pair and wall loops around ``kernel``, serial and parallel, compiled once per
+    kernel and process: ``{"pp": (serial, parallel), "pw": (serial, parallel)}``."""
     if kernel not in _LOOPS:
-        _LOOPS[kernel] = _make_loops(kernel)
+        _LOOPS[kernel] = _cached_loops(kernel) or _fresh_loops(kernel)
     return _LOOPS[kernel]
+
+
+def _kernel_name(kernel) -> tuple[str, str] | None:
+    """``(module, name)`` by which ``kernel`` can be imported, or None."""
+    py = getattr(kernel, "py_func", None)
+    mod, name = getattr(py, "__module__", None), getattr(py, "__qualname__", "")
+    if not mod or mod == "__main__" or not name.isidentifier():
+        return None
+    module = sys.modules.get(mod)
+    if module is None or getattr(module, name, None) is not kernel:
+        return None
+    return mod, name
+
+
+def _sources_digest(kernel_module: str) -> str:
+    """Digest of every source file of the package and of the kernel's module: the
+    generated loops are rewritten (and so recompiled) when any of them changes, which
+    numba's cache would not notice through an import."""
+    h = hashlib.sha256(_LOOP_SOURCE.encode())
+    files = sorted(Path(__file__).resolve().parents[1].rglob("*.py"))
+    kfile = getattr(sys.modules[kernel_module], "__file__", None)
+    if kfile:
+        files.append(Path(kfile))
+    for f in files:
+        h.update(str(f).encode())
+        h.update(f.read_bytes())
+    return h.hexdigest()[:20]
+
+
+def loops_dir() -> Path:
+    """Where the generated loop modules live: ``$DEM_LOOPS_DIR``, else the user cache
+    directory (``$XDG_CACHE_HOME/dem/contact_loops``, ``~/.cache/dem/contact_loops``)."""
+    if os.environ.get("DEM_LOOPS_DIR"):
+        return Path(os.environ["DEM_LOOPS_DIR"])
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "dem" / "contact_loops"
+
+
+def _cached_loops(kernel) -> dict | None:
+    """The loops as a generated module file that imports ``kernel`` by name, so numba can
+    cache them on disk; None where the kernel has no importable name or the directory is
+    not writable."""
+    named = _kernel_name(kernel)
+    if named is None:
+        return None
+    mod, name = named
+    digest = _sources_digest(mod)
+    modname = f"dem_contact_loops_{mod.replace('.', '_')}_{name}_{digest}"
+    path = loops_dir() / f"{modname}.py"
+    text = (f"# generated by dem from dem/contacts/contact_loops.py for {mod}.{name}\n"
+            + _LOOP_SOURCE + f"\nfrom {mod} import {name} as kernel  # noqa: E402\n"
+            + "from dem.jit import serial_and_parallel  # noqa: E402\n\n"
+            + 'LOOPS = {"pp": serial_and_parallel(pp_loop), "pw": serial_and_parallel(pw_loop)}\n')
+    try:
+        if not path.is_file() or path.read_text() != text:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".tmp{os.getpid()}")
+            tmp.write_text(text)
+            os.replace(tmp, path)  # atomic: parallel workers may write the same file
+        spec = importlib.util.spec_from_file_location(modname, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[modname] = module
+        spec.loader.exec_module(module)
+    except OSError:
+        return None
+    return module.LOOPS
+
+
+def _fresh_loops(kernel) -> dict:
+    """The loops compiled from the template with ``kernel`` bound in (no disk cache)."""
+    namespace: dict = {"__name__": "dem.contacts.contact_loops_fresh"}
+    exec(compile(_LOOP_SOURCE, contact_loops.__file__, "exec"), namespace)
+    namespace["kernel"] = kernel
+    pp, pw = namespace["pp_loop"], namespace["pw_loop"]
+    return {"pp": (nb.njit(pp), nb.njit(parallel=True)(pp)),
+            "pw": (nb.njit(pw), nb.njit(parallel=True)(pw))}
 
 
 @nb.njit(cache=True)

@@ -1,0 +1,104 @@
+"""The contact loops around a law's kernel are cached on disk like the rest of the package:
+a second process loads them instead of compiling; a change of any source regenerates
+them; a kernel without an importable name still runs (compiled in each process)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+
+import numba as nb
+import numpy as np
+import pytest
+
+import dem
+from dem.contacts import HertzMindlin
+from dem.contacts import contact_engine as ce
+
+PROBE = textwrap.dedent("""
+    import json
+    import numpy as np
+    import dem
+    from dem.contacts import HertzMindlin
+    from dem.contacts.contact_engine import loops_for
+    from dem.contacts.hertz_mindlin import hertz_mindlin_force
+
+    st = dem.ParticleState(np.array([[0.0, 0, 0], [0.0199, 0, 0]]), radius=0.01,
+                           density=2500.0, vel=[[0.1, 0, 0], [-0.1, 0, 0]])
+    sim = dem.Simulation(st, dt=1e-6)
+    sim.add_contact_law(HertzMindlin(E=1e7, nu=0.3, restitution=0.5, friction=0.5))
+    sim.run(50)
+    serial = loops_for(hertz_mindlin_force)["pp"][0]
+    print(json.dumps({"hits": sum(serial.stats.cache_hits.values()),
+                      "misses": sum(serial.stats.cache_misses.values()),
+                      "module": serial.py_func.__module__, "x": st.pos[0, 0]}))
+""")
+
+
+def _run(tmp_path) -> dict:
+    env = dict(os.environ, DEM_LOOPS_DIR=str(tmp_path / "loops"),
+               NUMBA_CACHE_DIR=str(tmp_path / "numba"))
+    p = subprocess.run([sys.executable, "-c", PROBE], capture_output=True, text=True,
+                       env=env, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def test_second_process_loads_the_loops_from_disk(tmp_path):
+    first, second = _run(tmp_path), _run(tmp_path)
+    assert first["module"].startswith("dem_contact_loops_dem_contacts_hertz_mindlin_")
+    assert first["misses"] == 1 and first["hits"] == 0
+    assert second["hits"] == 1 and second["misses"] == 0
+    assert first["x"] == second["x"]
+    assert len(list((tmp_path / "loops").glob("*.py"))) == 1
+
+
+def test_digest_follows_the_kernel_module_source(tmp_path, monkeypatch):
+    mod = tmp_path / "my_kernel_mod.py"
+    mod.write_text("X = 1\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import my_kernel_mod  # noqa: F401
+
+    d0 = ce._sources_digest("my_kernel_mod")
+    assert ce._sources_digest("my_kernel_mod") == d0
+    mod.write_text("X = 2\n")
+    assert ce._sources_digest("my_kernel_mod") != d0
+
+
+def test_kernel_without_an_importable_name_still_runs():
+    """A law whose kernel is made inside a function: the loops are compiled from the
+    template with the kernel bound in, and give Hertz-Mindlin's answer."""
+    base = HertzMindlin(E=1e7, nu=0.3, restitution=0.5, friction=0.5)
+    inner = base.kernel()
+
+    @nb.njit
+    def local_kernel(params, row, hist, c, overlap, n, vn, vt, wi, wj, ri, rj, reff, meff,
+                     dt):
+        return inner(params, row, hist, c, overlap, n, vn, vt, wi, wj, ri, rj, reff, meff,
+                     dt)
+
+    assert ce._kernel_name(local_kernel) is None
+
+    class Local(HertzMindlin):
+        def kernel(self):
+            return local_kernel
+
+    xs = []
+    for law in (HertzMindlin(E=1e7, nu=0.3, restitution=0.5, friction=0.5),
+                Local(E=1e7, nu=0.3, restitution=0.5, friction=0.5)):
+        st = dem.ParticleState(np.array([[0.0, 0, 0], [0.0199, 0, 0]]), radius=0.01,
+                               density=2500.0, vel=[[0.1, 0, 0], [-0.1, 0, 0]])
+        sim = dem.Simulation(st, dt=1e-6)
+        sim.add_contact_law(law)
+        sim.run(200)
+        xs.append(st.pos.copy())
+    assert np.array_equal(xs[0], xs[1])
+    assert ce.loops_for(local_kernel)["pp"][0].py_func.__module__ == (
+        "dem.contacts.contact_loops_fresh")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    pytest.main([__file__])

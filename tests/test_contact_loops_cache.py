@@ -12,7 +12,6 @@ import textwrap
 
 import numba as nb
 import numpy as np
-import pytest
 
 import dem
 from dem.contacts import HertzMindlin
@@ -100,5 +99,10 @@ def test_kernel_without_an_importable_name_still_runs():
         "dem.contacts.contact_loops_fresh")
 
 
-if __name__ == "__main__":  # pragma: no cover
-    pytest.main([__file__])
+def test_unwritable_loops_directory_falls_back_to_compiling(tmp_path, monkeypatch):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    monkeypatch.setenv("DEM_LOOPS_DIR", str(blocker / "loops"))  # under a file: no mkdir
+    from dem.contacts.hertz_mindlin import hertz_mindlin_force
+
+    assert ce._cached_loops(hertz_mindlin_force) is None

@@ -122,7 +122,8 @@ def _cached_loops(kernel) -> dict | None:
         module = importlib.util.module_from_spec(spec)
         sys.modules[modname] = module
         spec.loader.exec_module(module)
-    except OSError:
+    except (OSError, RuntimeError):  # not writable, or numba finds no cache locator there
+        sys.modules.pop(modname, None)
         return None
     return module.LOOPS
 

@@ -13,8 +13,8 @@ so the vector width changes which bonds share an instruction, not an operation.
 numba processor settings (``NUMBA_CPU_NAME``, ``NUMBA_CPU_FEATURES``) are set, or when the
 processor has no AVX-512 or is one of those that slow down with it. numba reads the
 setting when it compiles its first function, so a process that compiled with numba
-before importing ``dem`` keeps 256-bit vectors. numba keys its cache by the features, so
-entries compiled either way do not mix.
+before importing ``dem`` keeps 256-bit vectors (the setting is then left alone). numba
+keys its cache by the features, so entries compiled either way do not mix.
 """
 
 from __future__ import annotations
@@ -35,6 +35,10 @@ def prefer_wide_vectors() -> bool:
 
     if config.CPU_FEATURES is not None or config.CPU_NAME is not None:
         return False
+    from numba.core.registry import cpu_target
+
+    if "_toplevel_target_context" in vars(cpu_target):
+        return False  # numba has compiled already: its code generator keeps its features
     import llvmlite.binding as llvm
 
     features = llvm.get_host_cpu_features().flatten()

@@ -67,6 +67,16 @@ def test_import_sets_wide_vectors_only_where_safe_and_not_asked_otherwise():
     assert _probe({"NUMBA_CPU_FEATURES": mine})["features"] == mine
 
 
+def test_numba_used_before_dem_keeps_its_settings():
+    code = ("import numba; numba.njit(lambda x: x + 1)(1); import dem; "
+            "from numba.core import config; print(repr(config.CPU_FEATURES))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=300, env={k: v for k, v in os.environ.items()
+                                         if k != "DEM_VECTOR_WIDTH"})
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert p.stdout.strip().splitlines()[-1] == "None"
+
+
 @pytest.mark.skipif(not WIDE_OK, reason="the processor has no AVX-512 that runs at full clock")
 def test_wide_vectors_change_no_bit():
     wide = _probe({}, run=True)

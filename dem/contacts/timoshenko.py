@@ -803,7 +803,7 @@ class TimoshenkoBond(BondedLaw):
                 idx = _broken_now(self._flag, self._nflag, self.live.size, self.break_step,
                                   step, nbroken)
             else:
-                idx = np.flatnonzero(self.break_step == step)
+                idx = super().broken_at(step)
             self.break_time[idx] = time
             self._broken = (step, idx)
         return nbroken

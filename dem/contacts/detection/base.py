@@ -73,12 +73,10 @@ class Detector(ABC):
 
         ``extra`` (m) is displacement spent elsewhere (walls moving toward particles).
         """
-        if self._ref is None or self._ref.shape != pos.shape:
+        if self._ref is None:
             return True
         half = 0.5 * self.skin - extra
-        if half <= 0.0:
-            return True
-        return bool(max_displacement2(pos, self._ref) > half * half)
+        return half <= 0.0 or not self.displacement(pos) <= half
 
     def displacement(self, pos: np.ndarray) -> float:
         """Largest displacement (m) of any particle since the last build; inf before the

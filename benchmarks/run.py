@@ -11,7 +11,7 @@ kernel     bond-steps/s of the TBBM kernels (old vs new, 1 and 2 threads, partic
 vector_width  the TBBM kernel with 512-bit against 256-bit vectors (one process each)
 small      per-step cost of tiny structures: stage loop against the fused loop
 contacts   contact-steps/s of Hertz-Mindlin on a packed bed (search included)
-scaling    cost of a whole step against particle count (1,000 to 100,000)
+scaling    cost of a whole step against particle count (1,000 to 300,000)
 skip       what not running a contact search saves on a bonded structure
 accuracy   run time against error for the cantilever (dt factor, particles,
            formulation) and TBBM against the legacy EDEM bond
@@ -162,23 +162,55 @@ def bench_contacts(quick: bool) -> dict:
 
 
 # ----------------------------------------------------------------------------- scaling
+def _steady_step(sim, law, steps: int) -> dict:
+    """Wall and CPU cost of a step of ``sim`` in steady state (best of three runs of
+    ``steps``), and the bond stage's share from a fourth, profiled run."""
+    w, c = best(lambda: sim.run(steps), 3)
+    sim.profile_stages, sim.stage_times, sim.profiled_steps = True, {}, 0
+    sim.run(steps)
+    sim.profile_stages = False
+    bond_ms = sum(r["ms_per_step"] for r in sim.profile() if r["stage"].startswith("bonds"))
+    nb_ = max(law.n_bonds, 1)
+    return {"particles": sim.state.n, "bonds": law.n_bonds, "steps": steps,
+            "us_per_step_wall": 1e6 * w / steps, "ns_per_bond_step_wall": 1e9 * w / steps / nb_,
+            "ns_per_bond_step_cpu": 1e9 * c / steps / nb_,
+            "bond_stage_ns_per_bond": 1e6 * bond_ms / nb_}
+
+
 def bench_scaling(quick: bool) -> dict:
+    """Cost of a whole step from 1,000 to 300,000 particles, each size run for about 2e7
+    bond-steps (at least 20 steps), so that the per-run set-up and the clock's granularity
+    do not weigh on the large sizes; then the next-to-largest size again with its bonds
+    shuffled (a bond list not sorted by particle, against the order of
+    :func:`dem.bond_pairs`)."""
     rows = []
-    sizes = (1000, 3000, 10000, 30000) if quick else (1000, 3000, 10000, 30000, 100000)
+    sizes = (1000, 3000, 10000, 30000) if quick else (1000, 3000, 10000, 30000, 50000,
+                                                      100000, 300000)
     for n in sizes:
         sim, law = bonded_specimen(n)
         sim.dt = 1e-8
         sim.run(3)
-        steps = max(5, int(2e6 // max(law.n_bonds, 1)))
-        w, c = best(lambda sim=sim, steps=steps: sim.run(steps), 3)
-        rows.append({"particles": sim.state.n, "bonds": law.n_bonds, "steps": steps,
-                     "us_per_step_wall": 1e6 * w / steps, "us_per_step_cpu": 1e6 * c / steps,
-                     "ns_per_bond_step_cpu": 1e9 * c / steps / law.n_bonds})
-    p = np.array([r["particles"] for r in rows], float)
-    t = np.array([r["us_per_step_cpu"] for r in rows])
-    big = p >= 3000  # below that the fixed Python cost per step dominates
-    slope = float(np.polyfit(np.log(p[big]), np.log(t[big]), 1)[0])
-    return {"rows": rows, "loglog_slope_cpu_above_3000": slope}
+        rows.append(_steady_step(sim, law, max(20, int(2e7 // max(law.n_bonds, 1)))))
+        rows[-1]["bond_order"] = "sorted"
+    sim, law = bonded_specimen(sizes[-2], bond_order="shuffled")
+    sim.dt = 1e-8
+    sim.run(3)
+    rows.append(_steady_step(sim, law, max(20, int(2e7 // max(law.n_bonds, 1)))))
+    rows[-1]["bond_order"] = "shuffled"
+    sorted_rows = rows[:-1]
+    p = np.array([r["particles"] for r in sorted_rows], float)
+    t = np.array([r["us_per_step_wall"] for r in sorted_rows])
+    out = {"rows": rows}
+    # below 3,000 particles the fixed Python cost per step dominates; above 30,000 the
+    # bond arrays no longer fit the cache, and the cost per bond-step settles again
+    for low in (3000, 30000):
+        big = p >= low
+        if big.sum() >= 2:
+            out[f"loglog_slope_wall_above_{low}"] = float(
+                np.polyfit(np.log(p[big]), np.log(t[big]), 1)[0])
+            per_bond = [r["ns_per_bond_step_wall"] for r, b in zip(sorted_rows, big) if b]
+            out[f"ns_per_bond_step_wall_range_above_{low}"] = [min(per_bond), max(per_bond)]
+    return out
 
 
 # ----------------------------------------------------------------------------- skip

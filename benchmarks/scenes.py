@@ -23,10 +23,13 @@ NU_BOND = 0.2
 
 
 def fcc_cylinder(n_target: int, *, jitter: float = 0.02, seed: int = 0,
-                 order: str = "lattice") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                 order: str = "lattice", bond_order: str = "sorted"
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """About ``n_target`` sphere centres (m) in a cylinder of height 2 D, and bond pairs.
 
-    ``order`` is ``"lattice"``, ``"shuffled"`` or ``"morton"``. Returns ``(pos, i, j)``.
+    ``order`` is ``"lattice"``, ``"shuffled"`` or ``"morton"``; ``bond_order`` is
+    ``"sorted"`` (by lower then upper end, as :func:`dem.bond_pairs` hands them over) or
+    ``"shuffled"``. Returns ``(pos, i, j)``.
     """
     spacing = 2.0 * RADIUS
     # fcc solid fraction 0.74: n = 0.74 V / (4/3 pi r^3), V = pi R^2 4 R
@@ -49,15 +52,18 @@ def fcc_cylinder(n_target: int, *, jitter: float = 0.02, seed: int = 0,
     elif order == "morton":
         pts = pts[dem.morton_order(pts)] if hasattr(dem, "morton_order") else pts
     pairs = cKDTree(pts).query_pairs(spacing * (1.0 + 4 * jitter), output_type="ndarray")
-    return pts, pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+    i, j = pairs.min(axis=1), pairs.max(axis=1)
+    order = np.lexsort((j, i)) if bond_order == "sorted" else rng.permutation(i.size)
+    return pts, i[order].astype(np.int64), j[order].astype(np.int64)
 
 
 def bonded_specimen(n_target: int, *, formulation: str = "corotational", order: str = "lattice",
-                    perturb: float = 1e-4, seed: int = 0, damping: float = 0.0):
+                    perturb: float = 1e-4, seed: int = 0, damping: float = 0.0,
+                    bond_order: str = "sorted"):
     """A :class:`dem.Simulation` of an fcc cylinder, TBBM-bonded, with its bonds slightly
     deformed (random end rotations and displacements of relative size ``perturb``) so the
     kernels take their general (non-zero angle) paths. Returns ``(sim, law)``."""
-    pos, i, j = fcc_cylinder(n_target, seed=seed, order=order)
+    pos, i, j = fcc_cylinder(n_target, seed=seed, order=order, bond_order=bond_order)
     st = dem.ParticleState(pos, radius=RADIUS, density=DENSITY)
     sim = dem.Simulation(st, damping=damping)
     law = sim.add_bonds(i, j, dem.TimoshenkoBond(E=E_BOND, nu=NU_BOND, radius_multiplier=0.5,

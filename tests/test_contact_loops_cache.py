@@ -106,3 +106,37 @@ def test_unwritable_loops_directory_falls_back_to_compiling(tmp_path, monkeypatc
     from dem.contacts.hertz_mindlin import hertz_mindlin_force
 
     assert ce._cached_loops(hertz_mindlin_force) is None
+
+
+def test_old_loop_versions_are_pruned_when_a_new_one_is_written(tmp_path, monkeypatch):
+    """Each package version writes its own loop module per kernel: writing one keeps the
+    KEEP_LOOP_VERSIONS most recently used for that kernel, with numba's files beside
+    them, and leaves other kernels' modules alone (even one whose name extends it)."""
+    from dem.contacts.hertz_mindlin import hertz_mindlin_force
+
+    loops = tmp_path / "loops"
+    (loops / "__pycache__").mkdir(parents=True)
+    monkeypatch.setenv("DEM_LOOPS_DIR", str(loops))
+    mod, name = ce._kernel_name(hertz_mindlin_force)
+    prefix = f"dem_contact_loops_{mod.replace('.', '_')}_{name}_"
+    now = os.path.getmtime(loops)
+    old = [f"{prefix}{k:020x}" for k in range(6)]  # k = 0 the most recently used
+    for k, stem in enumerate(old):
+        for f in (loops / f"{stem}.py", loops / "__pycache__" / f"{stem}.pp_loop-9.nbi"):
+            f.write_text("")
+            os.utime(f, (now - 100 * (k + 1), now - 100 * (k + 1)))
+    other = loops / f"{prefix}damped_{0:020x}.py"  # another kernel, older than all
+    other.write_text("")
+    os.utime(other, (now - 10_000, now - 10_000))
+    current = f"{prefix}{ce._sources_digest(mod)}"
+    saved = sys.modules.get(current)
+    try:
+        assert ce._cached_loops(hertz_mindlin_force) is not None
+    finally:
+        if saved is not None:
+            sys.modules[current] = saved
+    left = sorted(f.stem for f in loops.glob(f"{prefix}*.py"))
+    keep = ce.KEEP_LOOP_VERSIONS
+    assert left == sorted([current, *old[:keep - 1], other.stem])
+    cached = sorted(f.name.split(".")[0] for f in (loops / "__pycache__").glob("*.nbi"))
+    assert cached == sorted(old[:keep - 1])

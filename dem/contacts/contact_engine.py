@@ -36,6 +36,7 @@ import hashlib
 import importlib.util
 import math
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -118,6 +119,9 @@ def _cached_loops(kernel) -> dict | None:
             tmp = path.with_suffix(f".tmp{os.getpid()}")
             tmp.write_text(text)
             os.replace(tmp, path)  # atomic: parallel workers may write the same file
+            _prune_loops(path.parent, modname[:-len(digest)], KEEP_LOOP_VERSIONS)
+        else:
+            os.utime(path)  # last use, which pruning goes by
         spec = importlib.util.spec_from_file_location(modname, path)
         module = importlib.util.module_from_spec(spec)
         sys.modules[modname] = module
@@ -126,6 +130,32 @@ def _cached_loops(kernel) -> dict | None:
         sys.modules.pop(modname, None)
         return None
     return module.LOOPS
+
+
+#: generated loop modules kept per kernel (one per version or clone of the package and of
+#: the kernel's module that used it), the most recently used ones
+KEEP_LOOP_VERSIONS = 4
+
+
+def _prune_loops(directory: Path, prefix: str, keep: int) -> None:
+    """Delete all but the ``keep`` most recently used loop modules named ``prefix<digest>``
+    in ``directory``, with numba's cache files beside them (``__pycache__``; under a
+    ``NUMBA_CACHE_DIR`` numba's index files stay). A process still using a deleted one
+    has it imported already; one about to import it falls back to compiling."""
+    def last_use(f: Path) -> float:
+        try:
+            return f.stat().st_mtime
+        except OSError:
+            return -math.inf
+
+    ours = re.compile(re.escape(prefix) + "[0-9a-f]{20}")  # not a kernel named prefix...
+    files = [f for f in directory.glob(f"{prefix}*.py") if ours.fullmatch(f.stem)]
+    for old in sorted(files, key=last_use, reverse=True)[keep:]:
+        for f in [old, *(directory / "__pycache__").glob(f"{old.stem}.*")]:
+            try:
+                f.unlink()
+            except OSError:  # removed by another process meanwhile, or not ours
+                pass
 
 
 def _fresh_loops(kernel) -> dict:

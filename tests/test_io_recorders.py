@@ -146,7 +146,7 @@ def test_progress_quiet_off_terminal_and_informative_when_forced():
 
 
 @pytest.mark.parametrize("guarded", [True, False])
-def test_unstable_run_keeps_what_was_recorded(tmp_path, guarded):
+def test_unstable_run_keeps_what_was_recorded(tmp_path, guarded, recwarn):
     sim = cantilever(breakable=False)
     sim.dt = 3 * sim.dt  # above the critical step
     sim.allow_unstable_dt = True
@@ -169,4 +169,6 @@ def test_unstable_run_keeps_what_was_recorded(tmp_path, guarded):
     assert e.step in idx["/events"]["steps"]
     if guarded:
         assert "/world/unstable" in idx
+    # values beyond float32 are recorded as they are (inf), without numpy's cast warning
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
     del csv

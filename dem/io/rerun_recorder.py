@@ -301,8 +301,9 @@ class RerunRecorder(Recorder):
             ids = np.asarray(getattr(error, "particles", ()), dtype=np.intp)
             if ids.size and self._last_pos is not None:
                 r = sim.state.radius[ids] * 1.5
-                rec.log("world/unstable", rr.Points3D(self._last_pos[ids], radii=r,
-                                                      colors=[255, 0, 0]))
+                with np.errstate(over="ignore", invalid="ignore"):  # far beyond float32
+                    where = self._last_pos[ids].astype(np.float32)
+                rec.log("world/unstable", rr.Points3D(where, radii=r, colors=[255, 0, 0]))
         self.flush()
 
     def flush(self) -> None:

@@ -183,26 +183,23 @@ def bench_scaling(quick: bool) -> dict:
     do not weigh on the large sizes; then the next-to-largest size again with its bonds
     shuffled (a bond list not sorted by particle, against the order of
     :func:`dem.bond_pairs`)."""
-    rows = []
     sizes = (1000, 3000, 10000, 30000) if quick else (1000, 3000, 10000, 30000, 50000,
                                                       100000, 300000)
-    for n in sizes:
-        sim, law = bonded_specimen(n)
+
+    def row(n: int, bond_order: str) -> dict:
+        sim, law = bonded_specimen(n, bond_order=bond_order)
         sim.dt = 1e-8
         sim.run(3)
-        rows.append(_steady_step(sim, law, max(20, int(2e7 // max(law.n_bonds, 1)))))
-        rows[-1]["bond_order"] = "sorted"
-    sim, law = bonded_specimen(sizes[-2], bond_order="shuffled")
-    sim.dt = 1e-8
-    sim.run(3)
-    rows.append(_steady_step(sim, law, max(20, int(2e7 // max(law.n_bonds, 1)))))
-    rows[-1]["bond_order"] = "shuffled"
+        return {**_steady_step(sim, law, max(20, int(2e7 // max(law.n_bonds, 1)))),
+                "bond_order": bond_order}
+
+    rows = [row(n, "sorted") for n in sizes] + [row(sizes[-2], "shuffled")]
     sorted_rows = rows[:-1]
     p = np.array([r["particles"] for r in sorted_rows], float)
     t = np.array([r["us_per_step_wall"] for r in sorted_rows])
     out = {"rows": rows}
     # below 3,000 particles the fixed Python cost per step dominates; above 30,000 the
-    # bond arrays no longer fit the cache, and the cost per bond-step settles again
+    # bond arrays no longer fit the cache
     for low in (3000, 30000):
         big = p >= low
         if big.sum() >= 2:

@@ -133,6 +133,8 @@ class EnergyBalance:
         self.released = 0.0  # elastic energy of bonds when they broke
         self.steps = 0
         self._csr = [build_csr(law.i, law.j, st.n) for law in sim.bond_laws]
+        for law in sim.bond_laws:
+            law.keep_end_loads = True  # the balance reads every step's rows of ``out``
         self._v = st.vel.copy()
         self._w = st.omega.copy()
         self.kinetic0 = sim.kinetic_energy()

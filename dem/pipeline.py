@@ -77,14 +77,20 @@ class BondForces(Stage):
 
     def apply(self, sim):
         law = self.law
-        nbroken = law.compute(sim.state, sim.dt, sim.step_count, sim.time)
+        st = sim.state
+        direct = law.adds_loads_directly
+        if direct:
+            nbroken = law.accumulate(st, sim.dt, sim.step_count, sim.time)
+        else:
+            nbroken = law.compute(st, sim.dt, sim.step_count, sim.time)
         if nbroken:
             sim.on_bonds_broken(law, nbroken)
             self.broken_since += nbroken
             if self.broken_since >= max(self.COMPACT_MIN, self.COMPACT_FRACTION * self.listed):
                 self._index()
                 self.n_compactions += 1
-        gather(self.ptr, self.ent, law.out, sim.state.force, sim.state.torque, self.parallel)
+        if not direct:
+            gather(self.ptr, self.ent, law.out, st.force, st.torque, self.parallel)
 
 
 class PointLoads(Stage):

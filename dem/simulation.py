@@ -449,7 +449,7 @@ class Simulation:
     def bond_forces(self, local: bool = True) -> np.ndarray:
         """End forces of all bonds, (n_bonds, 12), in the local frames (or global restoring
         loads on the particles with ``local=False``)."""
-        parts = [law.local_forces() if local else law.out for law in self.bond_laws]
+        parts = [law.local_forces() if local else law.end_loads() for law in self.bond_laws]
         return np.concatenate(parts) if parts else np.zeros((0, 12))
 
     @property

@@ -33,13 +33,17 @@ def _bursting_block(formulation: str, n: int = 11):
     return sim, law
 
 
-@pytest.mark.parametrize("formulation", ["corotational", "incremental"])
-def test_compaction_changes_no_bit(formulation, monkeypatch):
+@pytest.mark.parametrize(("formulation", "n"), [("corotational", 11), ("incremental", 11),
+                                                 ("corotational", 13)])
+def test_compaction_changes_no_bit(formulation, n, monkeypatch):
+    """11^3: 3,630 bonds, computed serially and gathered; 13^3: 6,084 bonds, above
+    ``PARALLEL_THRESHOLD``, added onto the particles straight (``accumulate``)."""
     runs = []
     for minimum, fraction in ((10**12, 1.0), (8, 0.002)):
         monkeypatch.setattr(BondForces, "COMPACT_MIN", minimum)
         monkeypatch.setattr(BondForces, "COMPACT_FRACTION", fraction)
-        sim, law = _bursting_block(formulation)
+        sim, law = _bursting_block(formulation, n)
+        assert law.adds_loads_directly == (n == 13)
         sim.run(4000)
         stage = sim.pipeline.stages[1]
         runs.append((sim, law, stage))
@@ -50,7 +54,7 @@ def test_compaction_changes_no_bit(formulation, monkeypatch):
     assert np.array_equal(s0.state.pos, s1.state.pos)
     assert np.array_equal(s0.state.quat, s1.state.quat)
     assert np.array_equal(l0.intact, l1.intact)
-    assert np.array_equal(l0.out, l1.out)
+    assert np.array_equal(l0.end_loads(), l1.end_loads())
     a0, a1 = s0.breakage.arrays(), s1.breakage.arrays()
     for key in a0:
         assert np.array_equal(a0[key], a1[key], equal_nan=True), key

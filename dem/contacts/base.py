@@ -38,6 +38,14 @@ class BondedLaw(ABC):
     #: short registry name, e.g. ``"timoshenko"``
     name: str = "bond"
 
+    #: set by a consumer that reads the rows of ``out`` every step (the energy balance):
+    #: the engine then always calls :meth:`compute` and gathers, never :meth:`accumulate`
+    keep_end_loads: bool = False
+
+    #: True where the engine may call :meth:`accumulate` instead of :meth:`compute` plus
+    #: the gather (a law that can add its loads onto the particles race-free itself)
+    adds_loads_directly: bool = False
+
     def bind(self, state, i, j, **per_bond) -> None:
         """Attach the law to bonds ``i``-``j`` of ``state`` and allocate its arrays."""
         self.i = check_indices("bond end i", i, state.n)
@@ -72,6 +80,18 @@ class BondedLaw(ABC):
         """
 
     # Optional capabilities -------------------------------------------------
+    def accumulate(self, state, dt: float, step: int, time: float) -> int:
+        """Add the end loads of the current configuration straight onto ``state.force``
+        and ``state.torque`` (no rows of ``out``); return bonds broken this step. Only
+        called where :attr:`adds_loads_directly` is True."""
+        raise NotImplementedError(f"{type(self).__name__} fills out rows; it does not "
+                                  "accumulate")
+
+    def end_loads(self) -> np.ndarray:
+        """Global end loads on the particles (n_bonds, 12), the layout of ``out``. A law
+        that accumulates computes them when asked; the default returns ``out``."""
+        return self.out
+
     def stiffness_triplets(self, state):
         """Global stiffness entries ``(rows, cols, values)`` over dofs ``6 p + k``.
 

@@ -337,17 +337,75 @@ _CHUNK = 32 * _BLOCK  # bonds per parallel work item
 _ROWS = 31  # rows of the block scratch (see _corot_fast_chunk)
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _fast_block(t, live, b0, m, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea,
+                qeb, bowing):
+    """The fast pass over the ``m`` bonds ``live[b0:b0 + m]`` into the scratch ``t``
+    (structure of arrays: row ``r`` holds one quantity of every bond of the block), in two
+    loops: a gather of each bond's particle and bond data into the rows, and the
+    arithmetic on those contiguous rows alone (which the compiler turns into SIMD
+    instructions, several bonds per instruction). Leaves in column ``s``: the global end
+    loads (rows 0-11), the eight local components (rows 12-19) and 1 where the fast pass
+    was exact (row 20)."""
+    for s in range(m):  # gather
+        b = live[b0 + s]
+        a = bi[b]
+        c = bj[b]
+        for r in range(4):
+            t[r, s] = quat[a, r]
+            t[4 + r, s] = quat[c, r]
+            t[8 + r, s] = qea[b, r]
+            t[12 + r, s] = qeb[b, r]
+        for r in range(3):
+            t[16 + r, s] = pos[c, r] - pos[a, r]
+        t[19, s] = L0[b]
+        t[20, s] = k[b, 0]
+        t[21, s] = k[b, 1]
+        t[22, s] = k[b, 4]
+        t[23, s] = k[b, 5]
+        for r in range(4):
+            t[24 + r, s] = geom[b, r]
+        for r in range(3):
+            t[28 + r, s] = strength[b, r]
+    for s in range(m):  # arithmetic on the rows: the same as the general path's
+        ta, tb, qm = _end_frames((t[0, s], t[1, s], t[2, s], t[3, s]),
+                                 (t[4, s], t[5, s], t[6, s], t[7, s]),
+                                 (t[8, s], t[9, s], t[10, s], t[11, s]),
+                                 (t[12, s], t[13, s], t[14, s], t[15, s]))
+        ok, rr, l = _align(qm, (t[16, s], t[17, s], t[18, s]), False)
+        rrc = qconj(rr)
+        tha, t2a = _qlog_series(qmul(rrc, ta))
+        thb, t2b = _qlog_series(qmul(rrc, tb))
+        held, f = _loads(tha, thb, l, t[19, s], t[20, s], t[21, s], t[22, s], t[23, s],
+                         t[24, s], t[25, s], t[26, s], t[27, s], t[28, s], t[29, s],
+                         t[30, s], tau_factor, bowing)
+        exact = ok & held & (max(t2a, t2b) < _SERIES_T2)
+        glb = _global_loads(rr, f)
+        for r in range(12):
+            t[r, s] = glb[r]
+        for r in range(8):
+            t[12 + r, s] = f[r]
+        t[20, s] = 1.0 if exact else 0.0
+
+
+@nb.njit(cache=True, inline="always")
+def _store_floc(floc, b, t, s, held):
+    """Local end loads of the eight components in rows 12-19 of column ``s`` into
+    ``floc[b]`` (zeros unless ``held``)."""
+    loc = _local_loads((t[12, s], t[13, s], t[14, s], t[15, s], t[16, s], t[17, s],
+                        t[18, s], t[19, s]))
+    for r in range(12):
+        floc[b, r] = loc[r] if held else 0.0
+
+
 @nb.njit(cache=True, error_model="numpy")
 def _corot_fast_chunk(ch, nlive, live, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
                       qea, qeb, bowing, intact, floc, out, flag, keep_floc):
     """Fast pass over work item ``ch`` (``_CHUNK`` bonds of the list ``live``), block by
-    block, in three loops:
-    a gather of each bond's particle and bond data into the rows of a block scratch
-    (structure of arrays: row ``r`` holds one quantity of every bond of the block), the
-    arithmetic on those contiguous rows alone (which the compiler turns into SIMD
-    instructions, several bonds per instruction), and the store of the end loads. A
-    separate compiled function, so the parallel driver's loop body stays opaque to
-    numba's parfor array analysis (which fails on the inlined tuple code).
+    block (:func:`_fast_block`), then the store of the end loads: a transpose of the rows
+    into the bonds' rows of ``out``. A separate compiled function, so the parallel
+    driver's loop body stays opaque to numba's parfor array analysis (which fails on the
+    inlined tuple code).
 
     The intact bonds the fast pass cannot take (see :func:`_corotational_impl`) are
     listed in ``flag[ch * _CHUNK:]``; returns how many."""
@@ -355,46 +413,9 @@ def _corot_fast_chunk(ch, nlive, live, bi, bj, pos, quat, L0, k, geom, strength,
     nflag = 0
     for b0 in range(ch * _CHUNK, min(nlive, (ch + 1) * _CHUNK), _BLOCK):
         m = min(_BLOCK, nlive - b0)
-        for s in range(m):  # gather
-            b = live[b0 + s]
-            a = bi[b]
-            c = bj[b]
-            for r in range(4):
-                t[r, s] = quat[a, r]
-                t[4 + r, s] = quat[c, r]
-                t[8 + r, s] = qea[b, r]
-                t[12 + r, s] = qeb[b, r]
-            for r in range(3):
-                t[16 + r, s] = pos[c, r] - pos[a, r]
-            t[19, s] = L0[b]
-            t[20, s] = k[b, 0]
-            t[21, s] = k[b, 1]
-            t[22, s] = k[b, 4]
-            t[23, s] = k[b, 5]
-            for r in range(4):
-                t[24 + r, s] = geom[b, r]
-            for r in range(3):
-                t[28 + r, s] = strength[b, r]
-        for s in range(m):  # arithmetic on the rows: the same as the general path's
-            ta, tb, qm = _end_frames((t[0, s], t[1, s], t[2, s], t[3, s]),
-                                     (t[4, s], t[5, s], t[6, s], t[7, s]),
-                                     (t[8, s], t[9, s], t[10, s], t[11, s]),
-                                     (t[12, s], t[13, s], t[14, s], t[15, s]))
-            ok, rr, l = _align(qm, (t[16, s], t[17, s], t[18, s]), False)
-            rrc = qconj(rr)
-            tha, t2a = _qlog_series(qmul(rrc, ta))
-            thb, t2b = _qlog_series(qmul(rrc, tb))
-            held, f = _loads(tha, thb, l, t[19, s], t[20, s], t[21, s], t[22, s], t[23, s],
-                             t[24, s], t[25, s], t[26, s], t[27, s], t[28, s], t[29, s],
-                             t[30, s], tau_factor, bowing)
-            exact = ok & held & (max(t2a, t2b) < _SERIES_T2)
-            glb = _global_loads(rr, f)
-            for r in range(12):
-                t[r, s] = glb[r]
-            for r in range(8):
-                t[12 + r, s] = f[r]
-            t[20, s] = 1.0 if exact else 0.0
-        for s in range(m):  # store: a transpose of the rows into the bonds' rows
+        _fast_block(t, live, b0, m, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
+                    qea, qeb, bowing)
+        for s in range(m):
             b = live[b0 + s]
             exact = t[20, s] > 0.0
             held = intact[b] & exact
@@ -404,31 +425,204 @@ def _corot_fast_chunk(ch, nlive, live, bi, bj, pos, quat, L0, k, geom, strength,
             for r in range(12):
                 out[b, r] = t[r, s] if held else 0.0
             if keep_floc:
-                loc = _local_loads((t[12, s], t[13, s], t[14, s], t[15, s], t[16, s],
-                                    t[17, s], t[18, s], t[19, s]))
-                for r in range(12):
-                    floc[b, r] = loc[r] if held else 0.0
+                _store_floc(floc, b, t, s, held)
     return nflag
+
+
+@nb.njit(cache=True, inline="always")
+def _add_end(p, f0, f1, f2, m0, m1, m2, q0, q1, force, torque, dpid, dbuf, slot):
+    """Add the end load ``(f0, f1, f2)`` (N), ``(m0, m1, m2)`` (N m) to particle ``p`` if
+    it is one of the part's own (``q0 <= p < q1``), else defer it to ``dbuf[slot]``;
+    returns the next free slot."""
+    if q0 <= p < q1:
+        force[p, 0] += f0
+        force[p, 1] += f1
+        force[p, 2] += f2
+        torque[p, 0] += m0
+        torque[p, 1] += m1
+        torque[p, 2] += m2
+        return slot
+    dpid[slot] = p
+    dbuf[slot, 0] = f0
+    dbuf[slot, 1] = f1
+    dbuf[slot, 2] = f2
+    dbuf[slot, 3] = m0
+    dbuf[slot, 4] = m1
+    dbuf[slot, 5] = m2
+    return slot + 1
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _corot_redo_add(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb, bowing,
+                    intact, modes, break_step, step, floc, out, keep_floc, q0, q1, force,
+                    torque, dpid, dbuf, slot):
+    """General path for one flagged bond of a part (:func:`_corot_part`); returns ``(1 if
+    it broke, next free slot)``."""
+    mode, rr, f = _corot_general(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
+                                 qea, qeb, bowing)
+    if mode:
+        return _break(b, mode, intact, modes, break_step, step, out, floc), slot
+    g = _global_loads(rr, f)
+    slot = _add_end(bi[b], g[0], g[1], g[2], g[3], g[4], g[5], q0, q1, force, torque, dpid,
+                    dbuf, slot)
+    slot = _add_end(bj[b], g[6], g[7], g[8], g[9], g[10], g[11], q0, q1, force, torque, dpid,
+                    dbuf, slot)
+    if keep_floc:
+        loc = _local_loads(f)
+        for r in range(12):
+            floc[b, r] = loc[r]
+    return 0, slot
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _corot_part(p, pstart, pbound, live, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
+                qea, qeb, bowing, intact, modes, break_step, step, floc, out, flag, nflag,
+                keep_floc, force, torque, dstart, ndef, dpid, dbuf):
+    """Part ``p`` of :func:`_corotational_add_impl`: its bonds ``live[pstart[p]:pstart[p +
+    1]]``, block by block through the fast pass, then the general path for those it could
+    not take; each end load is added straight onto the particle when the particle is the
+    part's own (``pbound[p] <= i < pbound[p + 1]``) and deferred to ``dbuf`` otherwise.
+    Lists the flagged bonds in ``flag[pstart[p]:]`` (``nflag[p]``) and the deferred ends in
+    ``dpid``/``dbuf[dstart[p]:]`` (``ndef[p]``); returns how many bonds broke."""
+    t = np.empty((_ROWS, _BLOCK))
+    q0 = pbound[p]
+    q1 = pbound[p + 1]
+    s1 = pstart[p + 1]
+    nf = pstart[p]
+    slot = dstart[p]
+    # end A's loads are summed in registers over a run of bonds with the same end A (a
+    # bond list sorted by particle has runs of about five) and added once per run: fewer
+    # read-modify-writes of one particle's row in a row
+    cur = -1
+    f0 = f1 = f2 = m0 = m1 = m2 = 0.0
+    for b0 in range(pstart[p], s1, _BLOCK):
+        m = min(_BLOCK, s1 - b0)
+        _fast_block(t, live, b0, m, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
+                    qea, qeb, bowing)
+        for s in range(m):
+            b = live[b0 + s]
+            if not intact[b]:
+                continue
+            if t[20, s] <= 0.0:
+                flag[nf] = b
+                nf += 1
+                continue
+            a = bi[b]
+            if a != cur:
+                if cur >= 0:
+                    slot = _add_end(cur, f0, f1, f2, m0, m1, m2, q0, q1, force, torque, dpid,
+                                    dbuf, slot)
+                cur = a
+                f0 = f1 = f2 = m0 = m1 = m2 = 0.0
+            f0 += t[0, s]
+            f1 += t[1, s]
+            f2 += t[2, s]
+            m0 += t[3, s]
+            m1 += t[4, s]
+            m2 += t[5, s]
+            c = bj[b]  # (written out: through _add_end this loop took 20-50 % longer)
+            if q0 <= c < q1:
+                for r in range(3):
+                    force[c, r] += t[6 + r, s]
+                    torque[c, r] += t[9 + r, s]
+            else:
+                dpid[slot] = c
+                for r in range(6):
+                    dbuf[slot, r] = t[6 + r, s]
+                slot += 1
+            if keep_floc:
+                _store_floc(floc, b, t, s, True)
+    if cur >= 0:
+        slot = _add_end(cur, f0, f1, f2, m0, m1, m2, q0, q1, force, torque, dpid, dbuf, slot)
+    nbroken = 0
+    for a in range(pstart[p], nf):  # the general path, in the part's own thread
+        nb_, slot = _corot_redo_add(flag[a], bi, bj, pos, quat, L0, k, geom, strength,
+                                    tau_factor, qea, qeb, bowing, intact, modes, break_step,
+                                    step, floc, out, keep_floc, q0, q1, force, torque, dpid,
+                                    dbuf, slot)
+        nbroken += nb_
+    nflag[p] = nf - pstart[p]
+    ndef[p] = slot - dstart[p]
+    return nbroken
+
+
+def _corotational_add_impl(pstart, pbound, live, bi, bj, pos, quat, L0, k, geom, strength,
+                           tau_factor, qea, qeb, bowing, intact, modes, break_step, step, floc,
+                           out, flag, nflag, keep_floc, force, torque, dstart, ndef, dpid,
+                           dbuf):
+    """The co-rotational bonds of ``live`` added straight onto ``force``/``torque``,
+    without rows of end loads or a gather (see :meth:`TimoshenkoBond.accumulate`).
+
+    The bonds are split into parts that own disjoint ranges of particles
+    (:func:`bond_parts`); each part runs in one thread and adds the loads on its own
+    particles in place, so no two threads write one particle. The ends on another part's
+    particles (bonds across a part boundary, a few per cent) are kept in ``dbuf`` and
+    added afterwards, part by part in a fixed order. Returns how many bonds broke."""
+    nparts = pbound.shape[0] - 1
+    nbroken = 0
+    for p in nb.prange(nparts):
+        nbroken += _corot_part(p, pstart, pbound, live, bi, bj, pos, quat, L0, k, geom,
+                               strength, tau_factor, qea, qeb, bowing, intact, modes,
+                               break_step, step, floc, out, flag, nflag, keep_floc, force,
+                               torque, dstart, ndef, dpid, dbuf)
+    for p in range(nparts):
+        for s in range(dstart[p], dstart[p] + ndef[p]):
+            q = dpid[s]
+            for r in range(3):
+                force[q, r] += dbuf[s, r]
+                torque[q, r] += dbuf[s, 3 + r]
+    return nbroken
+
+
+def bond_parts(i: np.ndarray, j: np.ndarray, live: np.ndarray, n: int, nparts: int):
+    """Split the bonds ``live`` into ``nparts`` parts owning disjoint particle ranges, for
+    :func:`_corotational_add_impl`: each bond goes to the part of its lower end; the
+    ranges are cut so that the parts would hold about equal numbers of all the bonds
+    ``i``-``j`` (not only of ``live``), so a bond's part, and so the order of every sum,
+    does not change when broken bonds leave the list.
+
+    Returns ``(plive, pstart, pbound, dstart)``: the bonds part by part (in their order
+    within a part), where each part starts in ``plive``, the particle ranges, and where
+    each part's deferred ends (upper ends on a later part's particles) start."""
+    cum = np.cumsum(np.bincount(np.minimum(i, j), minlength=n))
+    cuts = np.searchsorted(cum, np.arange(1, nparts) * (i.size / nparts)) + 1
+    pbound = np.concatenate([[0], np.minimum(cuts, n), [n]]).astype(np.int64)
+    live = np.asarray(live, np.int64)
+    lo = np.minimum(i[live], j[live])
+    hi = np.maximum(i[live], j[live])
+    part = np.searchsorted(pbound, lo, side="right") - 1
+    order = np.argsort(part, kind="stable")
+    pstart = np.zeros(nparts + 1, np.int64)
+    np.cumsum(np.bincount(part, minlength=nparts), out=pstart[1:])
+    deferred = np.bincount(part, weights=hi >= pbound[part + 1], minlength=nparts)
+    dstart = np.zeros(nparts + 1, np.int64)
+    np.cumsum(deferred.astype(np.int64), out=dstart[1:])
+    return np.ascontiguousarray(live[order]), pstart, pbound, dstart
+
+
+@nb.njit(cache=True, inline="always")
+def _corot_general(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb, bowing):
+    """General path for bond ``b``: ``(mode, rr, f)``, the failure mode (0 if it holds),
+    the bond frame and the eight load components."""
+    ok, rr, ta, tb, l = _corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
+    ok, f = _corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor, bowing, True)
+    mode = 0
+    if not ok:
+        mode = _failure_mode(_local_loads(f), geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3],
+                             tau_factor, strength[b, 0], strength[b, 1], strength[b, 2])
+    return mode, rr, f
 
 
 @nb.njit(cache=True, error_model="numpy")
 def _corot_redo(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb, bowing,
                 intact, modes, break_step, step, floc, out, keep_floc):
     """General path for one flagged bond; returns 1 if it broke."""
-    nbroken = 0
-    ok, rr, ta, tb, l = _corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
-    ok, f = _corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor,
-                          bowing, True)
-    mode = 0
-    if not ok:
-        mode = _failure_mode(_local_loads(f), geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3],
-                             tau_factor, strength[b, 0], strength[b, 1],
-                             strength[b, 2])
+    mode, rr, f = _corot_general(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
+                                 qea, qeb, bowing)
     if mode:
-        nbroken += _break(b, mode, intact, modes, break_step, step, out, floc)
-    else:
-        _store_corot(b, True, rr, f, floc, out, keep_floc)
-    return nbroken
+        return _break(b, mode, intact, modes, break_step, step, out, floc)
+    _store_corot(b, True, rr, f, floc, out, keep_floc)
+    return 0
 
 
 def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
@@ -463,13 +657,14 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
 
 
 @nb.njit(cache=True)
-def _broken_now(flag, nflag, nlive, break_step, step, nbroken):
+def _broken_now(flag, fstart, nflag, break_step, step, nbroken):
     """The ``nbroken`` bonds among the flagged ones of the last co-rotational pass that
-    broke in ``step`` (sorted)."""
+    broke in ``step``: those of work item (or part) ``w`` are ``flag[fstart[w]:fstart[w] +
+    nflag[w]]``."""
     idx = np.empty(nbroken, np.int64)
     m = 0
-    for ch in range((nlive + _CHUNK - 1) // _CHUNK):
-        for a in range(ch * _CHUNK, ch * _CHUNK + nflag[ch]):
+    for w in range(nflag.shape[0]):
+        for a in range(fstart[w], fstart[w] + nflag[w]):
             if break_step[flag[a]] == step:
                 idx[m] = flag[a]
                 m += 1
@@ -552,19 +747,20 @@ def _incremental_impl(bi, bj, pos, omega, dt, L0, k, geom, strength, tau_factor,
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _corot_local_forces(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb, bowing,
-                        intact, floc):
-    """Local end forces of every intact co-rotational bond (general path), zero if broken."""
+def _corot_loads_now(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb, bowing,
+                     intact, rows, glob):
+    """End loads of every intact co-rotational bond (general path) into ``rows``: the
+    global restoring loads on the particles if ``glob``, else the local end forces; zero
+    if broken."""
     for b in range(bi.shape[0]):
         if not intact[b]:
-            floc[b, :] = 0.0
+            rows[b, :] = 0.0
             continue
         _, rr, ta, tb, l = _corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
         _, f = _corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor, bowing, True)
-        nax, vy, vz, tor, may, maz, mby, mbz = f
-        loc = (-nax, vy, vz, tor, may, maz, nax, -vy, -vz, -tor, mby, mbz)
+        g = _global_loads(rr, f) if glob else _local_loads(f)
         for m in range(12):
-            floc[b, m] = loc[m]
+            rows[b, m] = g[m]
 
 
 # error_model="numpy": a float division by zero gives inf/nan (caught by the integrator's
@@ -572,10 +768,29 @@ def _corot_local_forces(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qe
 _corot_serial, _corot_parallel = serial_and_parallel(_corotational_impl,
                                                      error_model="numpy")
 _incr_serial, _incr_parallel = serial_and_parallel(_incremental_impl)
+_corot_add = nb.njit(cache=True, parallel=True, error_model="numpy")(_corotational_add_impl)
 
 #: the state each law without stored local forces last computed on (kept outside the law so
 #: that snapshots, which walk a law's attributes, see only its arrays)
 _LAST_STATE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+#: each accumulating law's split of its bonds into parts (derived from ``live``, so kept
+#: outside the law and out of snapshots, like ``_LAST_STATE``)
+_PARTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+class _BondParts:
+    """The split of the bond list ``live`` into ``nparts`` parts for :meth:`accumulate`
+    (:func:`bond_parts`), with the buffers of its deferred ends."""
+
+    def __init__(self, i, j, live, n, nparts):
+        self.live = live
+        self.nparts = nparts
+        self.plive, self.pstart, self.pbound, self.dstart = bond_parts(i, j, live, n, nparts)
+        self.nflag = np.zeros(nparts, np.int64)
+        self.ndef = np.zeros(nparts, np.int64)
+        self.dpid = np.zeros(self.dstart[-1], np.int64)
+        self.dbuf = np.zeros((self.dstart[-1], 6))
 
 #: bonds above which the parallel kernels are used (thread start-up dominates below)
 PARALLEL_THRESHOLD = 4096
@@ -773,6 +988,7 @@ class TimoshenkoBond(BondedLaw):
         self.live = np.arange(nb_, dtype=np.int64)  # co-rotational: the bonds computed
         _LAST_STATE[self] = state  # local_forces() on demand, also after a fused run
         self._broken = (-1, np.zeros(0, np.int64))  # (step, bonds broken) of the last compute
+        self._out_stale = False  # True while ``out`` waits to be filled on demand
 
     def compact(self, keep: np.ndarray) -> None:
         """Compute only the bonds ``keep`` from now on (the intact ones; see
@@ -784,6 +1000,7 @@ class TimoshenkoBond(BondedLaw):
     def compute(self, state, dt: float, step: int, time: float) -> int:
         if not self.store_local_forces and _LAST_STATE.get(self) is not state:
             _LAST_STATE[self] = state  # for local_forces() on demand
+        self._out_stale = False
         par = self.n_bonds >= PARALLEL_THRESHOLD
         if self.formulation == "corotational":
             kern = _corot_parallel if par else _corot_serial
@@ -800,10 +1017,45 @@ class TimoshenkoBond(BondedLaw):
                            self.floc, self.out)
         if nbroken:  # co-rotational: among the flagged bonds, not a scan of them all
             if self.formulation == "corotational":
-                idx = _broken_now(self._flag, self._nflag, self.live.size, self.break_step,
-                                  step, nbroken)
+                nchunk = (self.live.size + _CHUNK - 1) // _CHUNK
+                idx = _broken_now(self._flag, _CHUNK * np.arange(nchunk), self._nflag[:nchunk],
+                                  self.break_step, step, nbroken)
             else:
                 idx = super().broken_at(step)
+            self.break_time[idx] = time
+            self._broken = (step, idx)
+        return nbroken
+
+    @property
+    def adds_loads_directly(self) -> bool:
+        """True where :meth:`accumulate` serves the step: the co-rotational formulation, a
+        parallel size (``PARALLEL_THRESHOLD`` bonds or more) and no one asking for the rows
+        of ``out`` every step (``keep_end_loads``)."""
+        return (self.formulation == "corotational" and self.n_bonds >= PARALLEL_THRESHOLD
+                and not self.keep_end_loads)
+
+    def accumulate(self, state, dt: float, step: int, time: float) -> int:
+        """Add this step's end loads straight onto ``state.force`` and ``state.torque``
+        (co-rotational formulation): the same loads as :meth:`compute` plus a gather, the
+        sum taken in another order, without the rows of ``out`` (96 bytes per bond and
+        step written, read back and gathered). ``out`` is then filled on demand
+        (:meth:`end_loads`). Returns the bonds broken this step."""
+        if _LAST_STATE.get(self) is not state:
+            _LAST_STATE[self] = state  # for local_forces() and end_loads() on demand
+        self._out_stale = True
+        parts = _PARTS.get(self)
+        if parts is None or parts.live is not self.live or parts.nparts != nb.get_num_threads():
+            parts = _BondParts(self.i, self.j, self.live, state.n, nb.get_num_threads())
+            _PARTS[self] = parts
+        nbroken = _corot_add(parts.pstart, parts.pbound, parts.plive, self.i, self.j, state.pos,
+                             state.quat, self.L0, self.k, self.geom, self.strength,
+                             self.tau_factor, self.qea, self.qeb, self.bowing, self.intact,
+                             self.mode, self.break_step, step, self.floc, self.out,
+                             self._flag, parts.nflag, self.store_local_forces, state.force,
+                             state.torque, parts.dstart, parts.ndef, parts.dpid, parts.dbuf)
+        if nbroken:
+            idx = _broken_now(self._flag, parts.pstart, parts.nflag, self.break_step, step,
+                              nbroken)
             self.break_time[idx] = time
             self._broken = (step, idx)
         return nbroken
@@ -821,10 +1073,23 @@ class TimoshenkoBond(BondedLaw):
         current configuration, into ``floc``."""
         st = _LAST_STATE.get(self)
         if not self.store_local_forces and st is not None:
-            _corot_local_forces(self.i, self.j, st.pos, st.quat, self.L0, self.k, self.geom,
-                                self.strength, self.tau_factor, self.qea, self.qeb,
-                                self.bowing, self.intact, self.floc)
+            _corot_loads_now(self.i, self.j, st.pos, st.quat, self.L0, self.k, self.geom,
+                             self.strength, self.tau_factor, self.qea, self.qeb, self.bowing,
+                             self.intact, self.floc, False)
         return self.floc
+
+    def end_loads(self) -> np.ndarray:
+        """Global restoring loads on both ends, (n_bonds, 12): F_A, M_A, F_B, M_B (N, N m).
+
+        The rows of ``out`` the last :meth:`compute` wrote; where the last step added its
+        loads straight onto the particles (:meth:`accumulate`) they are computed now, from
+        the current configuration, into ``out``."""
+        st = _LAST_STATE.get(self)
+        if self._out_stale and st is not None:
+            _corot_loads_now(self.i, self.j, st.pos, st.quat, self.L0, self.k, self.geom,
+                             self.strength, self.tau_factor, self.qea, self.qeb, self.bowing,
+                             self.intact, self.out, True)
+        return self.out
 
     def stresses(self) -> np.ndarray:
         """Peak tensile, peak compressive and shear stress per bond (Pa), (n_bonds, 3)."""

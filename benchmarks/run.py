@@ -116,13 +116,34 @@ def bench_kernel(quick: bool) -> dict:
                          "ns_per_bond_cpu": 1e9 * c / law_i.n_bonds,
                          "Mbond_steps_per_s_wall": law_i.n_bonds / w / 1e6,
                          "Mbond_steps_per_s_if_cores_idle": threads * law_i.n_bonds / c / 1e6})
+        # what a step's bond stage does now (the loads added onto the particles, no rows)
+        # against the rows of the kernel "now, no floc" plus the gather, alternated
         stage = sim.pipeline.stages[1]
-        numba.set_num_threads(1)
-        w, c = best(lambda stage=stage, law=law, st=st: dem.gather.gather(
-            stage.ptr, stage.ent, law.out, st.force, st.torque, False))
-        rows.append({"kernel": "gather (CSR)", "order": order, "threads": 1,
-                     "bonds": law.n_bonds, "ns_per_bond_wall": 1e9 * w / law.n_bonds,
-                     "ns_per_bond_cpu": 1e9 * c / law.n_bonds})
+        timing = {}
+        for _ in range(1 if quick else 4):
+            for threads in (1, 2):
+                numba.set_num_threads(threads)
+                for name, fn in (
+                        ("bond stage: loads added directly (now)",
+                         lambda law=law, st=st: law.accumulate(st, 1e-8, 0, 0.0)),
+                        ("bond stage: rows + gather (CSR)",
+                         lambda law=law, st=st, stage=stage, par=threads > 1: (
+                             law.compute(st, 1e-8, 0, 0.0),
+                             dem.gather.gather(stage.ptr, stage.ent, law.out, st.force,
+                                               st.torque, par))),
+                        ("gather (CSR) alone",
+                         lambda law=law, st=st, stage=stage, par=threads > 1:
+                         dem.gather.gather(stage.ptr, stage.ent, law.out, st.force,
+                                           st.torque, par))):
+                    w, c = best(fn, 5 if quick else 7)
+                    old = timing.get((name, threads), (np.inf, np.inf))
+                    timing[(name, threads)] = (min(w, old[0]), min(c, old[1]))
+        for (name, threads), (w, c) in timing.items():
+            rows.append({"kernel": name, "order": order, "threads": threads,
+                         "bonds": law.n_bonds, "ns_per_bond_wall": 1e9 * w / law.n_bonds,
+                         "ns_per_bond_cpu": 1e9 * c / law.n_bonds,
+                         "Mbond_steps_per_s_wall": law.n_bonds / w / 1e6,
+                         "Mbond_steps_per_s_if_cores_idle": threads * law.n_bonds / c / 1e6})
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     return {"rows": rows}
 
@@ -186,27 +207,45 @@ def bench_scaling(quick: bool) -> dict:
     sizes = (1000, 3000, 10000, 30000) if quick else (1000, 3000, 10000, 30000, 50000,
                                                       100000, 300000)
 
-    def row(n: int, bond_order: str) -> dict:
+    def scene(n: int, bond_order: str, path: str):
         sim, law = bonded_specimen(n, bond_order=bond_order)
+        law.keep_end_loads = path == "rows + gather"
         sim.dt = 1e-8
         sim.run(3)
-        return {**_steady_step(sim, law, max(20, int(2e7 // max(law.n_bonds, 1)))),
-                "bond_order": bond_order}
+        return sim, law
 
-    rows = [row(n, "sorted") for n in sizes] + [row(sizes[-2], "shuffled")]
-    sorted_rows = rows[:-1]
-    p = np.array([r["particles"] for r in sorted_rows], float)
-    t = np.array([r["us_per_step_wall"] for r in sorted_rows])
+    def rows_at(n: int, bond_order: str) -> list[dict]:
+        """Both bond-stage paths at one size, alternated run by run in one process (the
+        machine's speed drifts): the loads added onto the particles directly (the
+        default) and the rows of end loads plus the gather (what the energy balance
+        uses)."""
+        paths = ("direct", "rows + gather")
+        scenes = {p: scene(n, bond_order, p) for p in paths}
+        steps = max(20, int(2e7 // max(scenes[paths[0]][1].n_bonds, 1)))
+        got: dict = {}
+        for _ in range(2):
+            for p in paths:
+                r = _steady_step(*scenes[p], steps)
+                if p not in got or r["ns_per_bond_step_wall"] < got[p]["ns_per_bond_step_wall"]:
+                    got[p] = r
+        return [{**got[p], "bond_order": bond_order, "bond_stage": p} for p in paths]
+
+    rows = [r for n in sizes for r in rows_at(n, "sorted")]
+    rows += rows_at(sizes[-2], "shuffled")
     out = {"rows": rows}
-    # below 3,000 particles the fixed Python cost per step dominates; above 30,000 the
-    # bond arrays no longer fit the cache
-    for low in (3000, 30000):
-        big = p >= low
-        if big.sum() >= 2:
-            out[f"loglog_slope_wall_above_{low}"] = float(
-                np.polyfit(np.log(p[big]), np.log(t[big]), 1)[0])
-            per_bond = [r["ns_per_bond_step_wall"] for r, b in zip(sorted_rows, big) if b]
-            out[f"ns_per_bond_step_wall_range_above_{low}"] = [min(per_bond), max(per_bond)]
+    # below 3,000 particles the fixed Python cost per step dominates
+    for path in ("direct", "rows + gather"):
+        sel = [r for r in rows if r["bond_order"] == "sorted" and r["bond_stage"] == path]
+        p = np.array([r["particles"] for r in sel], float)
+        t = np.array([r["us_per_step_wall"] for r in sel])
+        for low in (3000, 30000):
+            big = p >= low
+            if big.sum() >= 2:
+                out[f"loglog_slope_wall_above_{low} ({path})"] = float(
+                    np.polyfit(np.log(p[big]), np.log(t[big]), 1)[0])
+                per_bond = [r["ns_per_bond_step_wall"] for r, b in zip(sel, big) if b]
+                out[f"ns_per_bond_step_wall_range_above_{low} ({path})"] = [min(per_bond),
+                                                                            max(per_bond)]
     return out
 
 

@@ -221,7 +221,9 @@ def bench_scaling(quick: bool) -> dict:
         uses)."""
         paths = ("direct", "rows + gather")
         scenes = {p: scene(n, bond_order, p) for p in paths}
-        steps = max(20, int(2e7 // max(scenes[paths[0]][1].n_bonds, 1)))
+        if not scenes["direct"][1].adds_loads_directly:  # a serial size: gathered anyway
+            paths = ("rows + gather",)
+        steps = max(20, int(2e7 // max(scenes["direct"][1].n_bonds, 1)))
         got: dict = {}
         for _ in range(2):
             for p in paths:

@@ -45,7 +45,9 @@ class ResetLoads(Stage):
 
 
 class BondForces(Stage):
-    """Evaluate one bonded law and gather its end loads onto the particles.
+    """Evaluate one bonded law and gather its end loads onto the particles, or let the
+    law add them itself where it can (:attr:`BondedLaw.adds_loads_directly`, checked
+    every step: the energy balance turns it off).
 
     The gather index lists intact bonds only: once the bonds broken since it was built
     reach ``COMPACT_FRACTION`` of those it lists (and at least ``COMPACT_MIN``), it is

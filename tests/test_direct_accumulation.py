@@ -114,7 +114,8 @@ def test_simulation_accumulates_and_fills_end_loads_on_demand():
     law = sim.bond_laws[0]
     assert law.adds_loads_directly
     sim.run(5)
-    ref = law.end_loads().copy()  # the loads of the current configuration
+    ref = law.out.copy()  # filled now: the loads of the configuration the run left
+    assert np.abs(ref).max() > 0.0
     law.compute(st, sim.dt, sim.step_count, sim.time)
     assert np.max(np.abs(ref - law.out)) <= 1e-12 * np.abs(law.out).max()
     assert np.array_equal(sim.bond_forces(local=False), law.end_loads())

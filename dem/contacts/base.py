@@ -5,7 +5,10 @@ kernels. Each step the engine calls :meth:`BondedLaw.compute`, which writes the
 restoring forces and moments on both ends of every bond into ``out``; the engine
 then gathers them onto the particles race-free. A new law subclasses
 :class:`BondedLaw`, allocates what it needs in :meth:`setup` and fills ``out``
-with its own ``@numba.njit`` kernel: no edit of the package is needed.
+with its own ``@numba.njit`` kernel: no edit of the package is needed. A law may
+instead add its loads onto the particles itself (:meth:`BondedLaw.accumulate`, where
+:attr:`BondedLaw.adds_loads_directly`), as the co-rotational TBBM does at parallel sizes;
+it then fills ``out`` only when asked (:meth:`BondedLaw.end_loads`).
 """
 
 from __future__ import annotations

@@ -1007,14 +1007,14 @@ class TimoshenkoBond(BondedLaw):
             nbroken = kern(self.i, self.j, state.pos, state.quat, self.L0, self.k, self.geom,
                            self.strength, self.tau_factor, self.qea, self.qeb, self.bowing,
                            self.intact,
-                           self.mode, self.break_step, step, self.floc, self.out,
+                           self.mode, self.break_step, step, self.floc, self._rows,
                            self._flag, self._nflag, self.store_local_forces, self.live)
         else:
             kern = _incr_parallel if par else _incr_serial
             nbroken = kern(self.i, self.j, state.pos, state.omega, dt, self.L0,
                            self.k, self.geom, self.strength, self.tau_factor, self.qframe,
                            self.fresh, self.intact, self.mode, self.break_step, step,
-                           self.floc, self.out)
+                           self.floc, self._rows)
         if nbroken:  # co-rotational: among the flagged bonds, not a scan of them all
             if self.formulation == "corotational":
                 nchunk = (self.live.size + _CHUNK - 1) // _CHUNK
@@ -1050,7 +1050,7 @@ class TimoshenkoBond(BondedLaw):
         nbroken = _corot_add(parts.pstart, parts.pbound, parts.plive, self.i, self.j, state.pos,
                              state.quat, self.L0, self.k, self.geom, self.strength,
                              self.tau_factor, self.qea, self.qeb, self.bowing, self.intact,
-                             self.mode, self.break_step, step, self.floc, self.out,
+                             self.mode, self.break_step, step, self.floc, self._rows,
                              self._flag, parts.nflag, self.store_local_forces, state.force,
                              state.torque, parts.dstart, parts.ndef, parts.dpid, parts.dbuf)
         if nbroken:
@@ -1081,15 +1081,32 @@ class TimoshenkoBond(BondedLaw):
     def end_loads(self) -> np.ndarray:
         """Global restoring loads on both ends, (n_bonds, 12): F_A, M_A, F_B, M_B (N, N m).
 
-        The rows of ``out`` the last :meth:`compute` wrote; where the last step added its
-        loads straight onto the particles (:meth:`accumulate`) they are computed now, from
-        the current configuration, into ``out``."""
+        The rows the last :meth:`compute` wrote (the configuration at the start of its
+        step). Where the last step added its loads straight onto the particles
+        (:meth:`accumulate`) there are no such rows: they are computed on the first call
+        after the step, from the configuration the step left. ``out`` is the same."""
         st = _LAST_STATE.get(self)
         if self._out_stale and st is not None:
             _corot_loads_now(self.i, self.j, st.pos, st.quat, self.L0, self.k, self.geom,
                              self.strength, self.tau_factor, self.qea, self.qeb, self.bowing,
-                             self.intact, self.out, True)
-        return self.out
+                             self.intact, self._rows, True)
+            self._out_stale = False
+        return self._rows
+
+    @property
+    def out(self) -> np.ndarray:
+        """The rows of end loads, ``[F_A, M_A, F_B, M_B]`` per bond (see :meth:`end_loads`,
+        which fills them where the step did not)."""
+        return self.end_loads()
+
+    @out.setter
+    def out(self, rows: np.ndarray) -> None:
+        self.__dict__["out"] = rows  # under its own name: snapshots keep ``out``
+
+    @property
+    def _rows(self) -> np.ndarray:
+        """``out`` as it stands, for the kernels (no filling on demand)."""
+        return self.__dict__["out"]
 
     def stresses(self) -> np.ndarray:
         """Peak tensile, peak compressive and shear stress per bond (Pa), (n_bonds, 3)."""

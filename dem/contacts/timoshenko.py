@@ -919,6 +919,10 @@ class TimoshenkoBond(BondedLaw):
         current configuration when asked (a total formulation has no force history). Read
         them through :meth:`local_forces`, not ``floc``. The incremental formulation always
         stores them (its history).
+
+    At ``PARALLEL_THRESHOLD`` bonds or more the co-rotational law adds its loads onto the
+    particles itself (:meth:`accumulate`) and ``out`` is filled when read
+    (:meth:`end_loads`); see ``docs/performance.md``.
     """
 
     name = "timoshenko"

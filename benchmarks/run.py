@@ -1,11 +1,12 @@
 """Benchmark suite: ``python -m benchmarks.run [--quick] [--only a,b]``.
 
-Writes ``benchmarks/results.json`` and ``benchmarks/results.md``. Every speed-up is the old
-and the new code timed side by side in this process; each figure is the best of several
-repeats, with wall time and process CPU time (on a shared machine the CPU time is the
-cost of the work, the wall time includes waiting for a core; ``..._if_cores_idle`` is
-threads x bonds / CPU seconds, the throughput the same work would give with every thread
-on its own idle core: a projection, not a measurement). Sections:
+Writes ``benchmarks/results.json``, ``benchmarks/results.md`` and ``accuracy.png`` (run
+time against error). Every speed-up is the old and the new code timed side by side in this
+process; each figure is the best of several repeats, with wall time and process CPU time
+(on a shared machine the CPU time is the cost of the work, the wall time includes waiting
+for a core; ``..._if_cores_idle`` is threads x bonds / CPU seconds, the throughput the
+same work would give with every thread on its own idle core: a projection, not a
+measurement). Sections:
 
 kernel     bond-steps/s of the TBBM kernels (old vs new, 1 and 2 threads, particle order)
 vector_width  the TBBM kernel with 512-bit against 256-bit vectors (one process each)
@@ -37,6 +38,7 @@ import numba
 import numpy as np
 
 import dem
+from benchmarks.figures import write_figures
 from benchmarks.scenes import RADIUS, bonded_specimen, fcc_cylinder
 
 HERE = Path(__file__).parent
@@ -340,38 +342,45 @@ def bench_accuracy(quick: bool) -> dict:
 
 
 def bench_compress_accuracy(quick: bool) -> dict:
-    """Run time against error on the compression test (50 x 100 mm, strength seed 0):
-    f_c, eps_c and E_c(0.4) at several time steps and both TBBM formulations, each run to
-    0.8 f_c past the peak, against the run at the smallest step (the converged
-    reference). Serial (one thread), so the wall times compare."""
+    """Run time against error on the compression test (strength seed 0): f_c, eps_c and
+    E_c(0.4) at several time steps and both TBBM formulations on the 50 x 100 mm specimen,
+    and at two time steps on a 40 x 80 mm one (half the particles), each run to 0.8 f_c
+    past the peak, against the run at the smallest step on the same specimen (the
+    converged reference). Serial (one thread), so the wall times compare."""
     from dem.lab.compression import CompressionTest
     from dem.lab.parameters import BondedMaterial
     from dem.lab.reference import default_cache
     from dem.lab.specimens import small_cylinder
     from dem.lab.stopping import StopCriteria
 
-    spec = small_cylinder(seed=1, cache=default_cache())
-    runs = [(5e-8, "corotational"), (1e-7, "corotational"), (2e-7, "corotational"),
-            (3e-7, "corotational"), (2e-7, "incremental")]
+    runs = [(0.05, 5e-8, "corotational"), (0.05, 1e-7, "corotational"),
+            (0.05, 2e-7, "corotational"), (0.05, 3e-7, "corotational"),
+            (0.05, 2e-7, "incremental"), (0.04, 5e-8, "corotational"),
+            (0.04, 2e-7, "corotational")]
     if quick:
-        runs = [(1e-7, "corotational"), (2e-7, "corotational"), (2e-7, "incremental")]
+        runs = [(0.05, 1e-7, "corotational"), (0.05, 2e-7, "corotational"),
+                (0.05, 2e-7, "incremental")]
     numba.set_num_threads(1)
-    rows = []
-    for dt, form in runs:
-        test = CompressionTest(spec, BondedMaterial.reference(dt=dt, formulation=form))
+    rows, specs = [], {}
+    for d, dt, form in runs:
+        if d not in specs:
+            specs[d] = small_cylinder(seed=1, diameter=d, cache=default_cache())
+        test = CompressionTest(specs[d], BondedMaterial.reference(dt=dt, formulation=form))
         t = time.perf_counter()
         res = test.run(StopCriteria(post_peak=0.8, max_strain=0.004))
         b = res.bulk
-        rows.append({"dt_s": dt, "formulation": form, "steps": res.info["steps"],
+        rows.append({"diameter_mm": 1e3 * d, "particles": specs[d].n, "dt_s": dt,
+                     "formulation": form, "steps": res.info["steps"],
                      "wall_s": time.perf_counter() - t, "f_c_MPa": b.f_c / 1e6,
                      "eps_c": b.eps_c, "E_c04_GPa": b.E_c04 / 1e9})
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-    ref = rows[0]
-    for r in rows:
+    refs = {}
+    for r in rows:  # the first run on each specimen has its smallest step
+        ref = refs.setdefault(r["diameter_mm"], r)
         for k in ("f_c_MPa", "eps_c", "E_c04_GPa"):
             r[f"{k.split('_')[0]}_{k.split('_')[1]}_rel_error"] = abs(r[k] / ref[k] - 1)
-    return {"rows": rows, "reference": f"the run at dt = {ref['dt_s']:g} s, "
-            f"{ref['formulation']}", "particles": spec.n}
+    return {"rows": rows, "reference": "on each specimen, the run at dt = "
+            f"{min(r['dt_s'] for r in rows):g} s, corotational"}
 
 
 # ----------------------------------------------------------------------------- stability
@@ -706,6 +715,7 @@ def main(argv=None) -> int:
         print(json.dumps(r, default=str)[:1500], flush=True)
         path.write_text(json.dumps(res, indent=1, default=str))
         (out / "results.md").write_text(markdown(res))
+        write_figures(res, out)
     return 0
 
 

@@ -33,7 +33,7 @@ def _cantilever(ax, rows: list[dict]) -> None:
     ax.set_xlabel("wall time (s)")
     ax.set_ylabel("relative error of the tip deflection")
     ax.set_title("Case C cantilever (labels: particles)", fontsize=9)
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=6, loc="center left")
 
 
 def _compression(ax, rows: list[dict]) -> None:
@@ -52,7 +52,7 @@ def _compression(ax, rows: list[dict]) -> None:
     ax.set_xlabel("wall time, one thread (s)")
     ax.set_ylabel("relative error against the smallest step")
     ax.set_title("Compression test (labels: dt in s)", fontsize=9)
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
 
 
 def write_figures(res: dict, out: Path) -> list[Path]:
@@ -62,7 +62,7 @@ def write_figures(res: dict, out: Path) -> list[Path]:
     comp = sec.get("compress_accuracy", {}).get("result", {}).get("rows")
     if not acc and not comp:
         return []
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.5))
     if acc:
         _cantilever(axes[0], acc)
     if comp and "diameter_mm" in comp[0]:

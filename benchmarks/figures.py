@@ -39,10 +39,14 @@ def _cantilever(ax, rows: list[dict]) -> None:
 def _compression(ax, rows: list[dict]) -> None:
     keys = (("f_c_rel_error", "f_c", "o"), ("eps_c_rel_error", "eps_c", "s"),
             ("E_c04_rel_error", "E_c(0.4)", "^"))
-    groups = sorted({(r["diameter_mm"], r["formulation"]) for r in rows})
+    def group(r):
+        model = r.get("bond_model", "tbbm")
+        return r["diameter_mm"], r["formulation"] if model == "tbbm" else "legacy EDEM bond"
+
+    groups = sorted({group(r) for r in rows})
     for g, (d, form) in enumerate(groups):
-        sel = sorted((r for r in rows if (r["diameter_mm"], r["formulation"]) == (d, form)
-                      and r[keys[0][0]] > 0), key=lambda r: r["wall_s"])
+        sel = sorted((r for r in rows if group(r) == (d, form) and r[keys[0][0]] > 0),
+                     key=lambda r: r["wall_s"])
         for key, name, marker in keys:
             ax.loglog([r["wall_s"] for r in sel], [r[key] for r in sel], "-", marker=marker,
                       color=f"C{g}", mfc="none", label=f"{name}, {d:g} mm, {form}")
@@ -50,7 +54,7 @@ def _compression(ax, rows: list[dict]) -> None:
             ax.annotate(f"{r['dt_s']:g}", (r["wall_s"], r[keys[0][0]]), fontsize=6,
                         xytext=(3, 2), textcoords="offset points", color=f"C{g}")
     ax.set_xlabel("wall time, one thread (s)")
-    ax.set_ylabel("relative error against the smallest step")
+    ax.set_ylabel("relative difference from the TBBM at the smallest step")
     ax.set_title("Compression test (labels: dt in s)", fontsize=9)
     ax.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
 

@@ -344,42 +344,44 @@ def bench_accuracy(quick: bool) -> dict:
 def bench_compress_accuracy(quick: bool) -> dict:
     """Run time against error on the compression test (strength seed 0): f_c, eps_c and
     E_c(0.4) at several time steps and both TBBM formulations on the 50 x 100 mm specimen,
-    and at two time steps on a 40 x 80 mm one (half the particles), each run to 0.8 f_c
-    past the peak, against the run at the smallest step on the same specimen (the
-    converged reference). Serial (one thread), so the wall times compare."""
+    at two time steps on a 40 x 80 mm one (half the particles), and with EDEM's legacy
+    bond (at 5e-8 s: its critical step is 6.4e-8 s), each run to 0.8 f_c past the peak,
+    against the TBBM run at the smallest step on the same specimen (the converged
+    reference; for the legacy bond the difference is the bond model's). Serial (one
+    thread), so the wall times compare."""
     from dem.lab.compression import CompressionTest
     from dem.lab.parameters import BondedMaterial
     from dem.lab.reference import default_cache
     from dem.lab.specimens import small_cylinder
     from dem.lab.stopping import StopCriteria
 
-    runs = [(0.05, 5e-8, "corotational"), (0.05, 1e-7, "corotational"),
-            (0.05, 2e-7, "corotational"), (0.05, 3e-7, "corotational"),
-            (0.05, 2e-7, "incremental"), (0.04, 5e-8, "corotational"),
-            (0.04, 2e-7, "corotational")]
+    co, inc = "corotational", "incremental"
+    runs = [(0.05, 5e-8, co, "tbbm"), (0.05, 1e-7, co, "tbbm"), (0.05, 2e-7, co, "tbbm"),
+            (0.05, 3e-7, co, "tbbm"), (0.05, 2e-7, inc, "tbbm"), (0.05, 5e-8, co, "edem"),
+            (0.04, 5e-8, co, "tbbm"), (0.04, 2e-7, co, "tbbm")]
     if quick:
-        runs = [(0.05, 1e-7, "corotational"), (0.05, 2e-7, "corotational"),
-                (0.05, 2e-7, "incremental")]
+        runs = [(0.05, 1e-7, co, "tbbm"), (0.05, 2e-7, co, "tbbm"), (0.05, 2e-7, inc, "tbbm")]
     numba.set_num_threads(1)
     rows, specs = [], {}
-    for d, dt, form in runs:
+    for d, dt, form, model in runs:
         if d not in specs:
             specs[d] = small_cylinder(seed=1, diameter=d, cache=default_cache())
-        test = CompressionTest(specs[d], BondedMaterial.reference(dt=dt, formulation=form))
+        mat = BondedMaterial.reference(dt=dt, formulation=form, bond_model=model)
+        test = CompressionTest(specs[d], mat)
         t = time.perf_counter()
         res = test.run(StopCriteria(post_peak=0.8, max_strain=0.004))
         b = res.bulk
         rows.append({"diameter_mm": 1e3 * d, "particles": specs[d].n, "dt_s": dt,
-                     "formulation": form, "steps": res.info["steps"],
-                     "wall_s": time.perf_counter() - t, "f_c_MPa": b.f_c / 1e6,
-                     "eps_c": b.eps_c, "E_c04_GPa": b.E_c04 / 1e9})
+                     "formulation": form if model == "tbbm" else "-", "bond_model": model,
+                     "steps": res.info["steps"], "wall_s": time.perf_counter() - t,
+                     "f_c_MPa": b.f_c / 1e6, "eps_c": b.eps_c, "E_c04_GPa": b.E_c04 / 1e9})
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     refs = {}
-    for r in rows:  # the first run on each specimen has its smallest step
+    for r in rows:  # the first run on each specimen is the TBBM one at its smallest step
         ref = refs.setdefault(r["diameter_mm"], r)
         for k in ("f_c_MPa", "eps_c", "E_c04_GPa"):
             r[f"{k.split('_')[0]}_{k.split('_')[1]}_rel_error"] = abs(r[k] / ref[k] - 1)
-    return {"rows": rows, "reference": "on each specimen, the run at dt = "
+    return {"rows": rows, "reference": "on each specimen, the TBBM run at dt = "
             f"{min(r['dt_s'] for r in rows):g} s, corotational"}
 
 

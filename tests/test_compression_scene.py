@@ -127,3 +127,35 @@ def test_case_g_seeds_redraw_strengths_on_one_packing(specimen, tmp_path):
     assert np.isclose(a.stress[k], b.stress[k], rtol=0.05)
     assert any("strength seed(s) on one packing" in line for line in lines)
     assert (tmp_path / "bulk_properties.csv").exists()
+
+
+def test_legacy_bond_model_compression(specimen):
+    """``bond_model="edem"``: the legacy bond, its stiffness mapped from E_b over the mean
+    bond length, its strengths the TBBM's tensile and shear draws; a dt above its (smaller)
+    critical step is refused before any step, and below it the specimen loads and breaks
+    bonds in tension and shear only (the legacy bond has no compressive failure)."""
+    from dem.contacts.edem_bond import EdemBond
+    from dem.contacts.strengths import draw_strengths
+
+    mat = MAT.with_(bond_model="edem")
+    test = CompressionTest(specimen, mat, sample_every=50)
+    law = test.bonds
+    assert isinstance(law, EdemBond) and law.n_bonds > 0
+    s = draw_strengths(law.n_bonds, (mat.S_C, mat.S_T, mat.S_S),
+                       (mat.cov_C, mat.cov_T, mat.cov_S), mat.seed, mat.strengths)
+    assert np.array_equal(law.smax, np.maximum(s[:, 1], 1e-3))
+    assert np.array_equal(law.tmax, np.maximum(s[:, 2], 1e-3))
+    length = np.mean(np.linalg.norm(test.sim.state.pos[law.j] - test.sim.state.pos[law.i],
+                                    axis=1))
+    assert np.allclose(law.kn, mat.E_b / length, rtol=1e-12)
+    crit = test.sim.time_step_estimate().critical
+    assert crit < MAT.dt  # the legacy bond's rotational limit is below the TBBM scene's dt
+    with pytest.raises(InputError, match="critical step"):
+        test.sim.run(1)
+    test = CompressionTest(specimen, mat.with_(dt=0.8 * crit), sample_every=50)
+    res = test.run(StopCriteria(post_peak=0.6, max_strain=0.006))
+    modes = res.info["broken_by_mode"]
+    assert res.bulk.f_c > 5e6 and modes["tension"] + modes["shear"] > 0
+    assert modes["compression"] == 0
+    with pytest.raises(InputError, match="bond_model"):
+        MAT.with_(bond_model="spring")

@@ -24,8 +24,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..bonding import create_bonds
+from ..bonding import bond_pairs, create_bonds
+from ..contacts.base import BondedLaw
+from ..contacts.edem_bond import EdemBond
 from ..contacts.hertz_mindlin import HertzMindlin
+from ..contacts.strengths import draw_strengths
 from ..contacts.timoshenko import TimoshenkoBond
 from ..errors import InputError
 from ..materials import Interaction, Material, MaterialTable
@@ -66,13 +69,31 @@ def material_table(mat: BondedMaterial) -> MaterialTable:
     return tab
 
 
-def bond_law(mat: BondedMaterial) -> TimoshenkoBond:
-    """The TBBM law of ``mat`` (strengths and CoVs, seeded)."""
+def bond_law(mat: BondedMaterial, mean_length: float | None = None) -> BondedLaw:
+    """The bond law of ``mat``: the TBBM (strengths and CoVs, seeded), or for
+    ``bond_model="edem"`` EDEM's legacy bond with the usual mapping of a modulus onto
+    stiffness per unit area, ``k_n = E_b / L`` over the specimen's ``mean_length`` (m) of
+    bond, ``k_t = k_n / (2 (1 + nu_b))``, and ``R_b = lam min(r_A, r_B)``; its strengths
+    are set per bond by :func:`set_legacy_strengths`."""
+    if mat.bond_model == "edem":
+        if mean_length is None:
+            raise InputError("the legacy bond needs the mean bond length (m)")
+        return EdemBond.from_modulus(mat.E_b, mat.nu_b, mean_length, radius_scale=mat.lam)
     return TimoshenkoBond(mat.E_b, mat.nu_b, radius_multiplier=mat.lam,
                           strength=(mat.S_C, mat.S_T, mat.S_S),
                           cov=(mat.cov_C, mat.cov_T, mat.cov_S), seed=int(mat.seed),
                           formulation=mat.formulation,
                           store_local_forces=mat.formulation == "incremental")
+
+
+def set_legacy_strengths(law: EdemBond, mat: BondedMaterial) -> None:
+    """The legacy bond's ``sigma_max`` and ``tau_max`` per bond: the TBBM's tensile and
+    shear strengths drawn as for the TBBM (same seed, CoVs and distribution), so both
+    models see the same scatter. It has no compressive failure."""
+    s = draw_strengths(law.n_bonds, (mat.S_C, mat.S_T, mat.S_S),
+                       (mat.cov_C, mat.cov_T, mat.cov_S), int(mat.seed), mat.strengths)
+    law.smax[:] = np.maximum(s[:, 1], 1e-3)  # a zero would divide in the failure test
+    law.tmax[:] = np.maximum(s[:, 2], 1e-3)
 
 
 def floor_strengths(law: TimoshenkoBond, floor: float = 1e-3) -> int:
@@ -150,10 +171,16 @@ class CompressionTest:
                                 velocity=(0.0, 0.0, -v), material=PLATE, name="top_plate")
         self.contacts = HertzMindlin(material_table(mat), walls=[self.bottom, self.top])
         sim.add_contact_law(self.contacts)
-        self.bonds = create_bonds(sim, bond_law(mat), mat.eta)
-        assign_strengths(self.bonds, (mat.S_C, mat.S_T, mat.S_S),
-                         (mat.cov_C, mat.cov_T, mat.cov_S), int(mat.seed), mat.strengths)
-        floor_strengths(self.bonds)
+        if mat.bond_model == "edem":
+            bi, bj = bond_pairs(pos, r, mat.eta)
+            length = float(np.mean(np.linalg.norm(pos[bj] - pos[bi], axis=1))) if bi.size else 1.0
+            self.bonds = create_bonds(sim, bond_law(mat, length), mat.eta)
+            set_legacy_strengths(self.bonds, mat)
+        else:
+            self.bonds = create_bonds(sim, bond_law(mat), mat.eta)
+            assign_strengths(self.bonds, (mat.S_C, mat.S_T, mat.S_S),
+                             (mat.cov_C, mat.cov_T, mat.cov_S), int(mat.seed), mat.strengths)
+            floor_strengths(self.bonds)
         self.pairs = radial_pairs(pos, r, self.n_pairs)
         self.monitor = CompressionMonitor(self.top, self.bottom, z_top, z_bot, self.area,
                                           self.pairs, sim.bond_laws)

@@ -45,6 +45,10 @@ _RANGES: dict[str, tuple] = {
 }
 
 
+#: the bond laws a test can use: the TBBM, or EDEM's legacy bond for comparison
+BOND_MODELS = ("tbbm", "edem")
+
+
 @dataclass(frozen=True)
 class BondedMaterial:
     """Model parameters of a bonded-particle concrete test (SI units).
@@ -58,7 +62,8 @@ class BondedMaterial:
     ``mu_pg``. Numerics: ``dt`` (s), ``strain_rate`` (1/s, both plates together),
     global ``damping`` in [0, 1), strength ``seed``, TBBM ``formulation``, and the
     ``strengths`` distribution (``"truncated"`` normal, the thesis', or ``"capped"``;
-    see :mod:`dem.lab.strengths`).
+    see :mod:`dem.lab.strengths`). ``bond_model`` ``"tbbm"`` (default) or ``"edem"``: the
+    legacy EDEM bond for comparison (:func:`dem.lab.compression.bond_law`).
     """
 
     eta: float = 1.2
@@ -87,6 +92,7 @@ class BondedMaterial:
     seed: int = 0
     formulation: str = "corotational"
     strengths: str = "truncated"
+    bond_model: str = "tbbm"
 
     def __post_init__(self):
         for name, (lo, hi, li, hi_inc) in _RANGES.items():
@@ -98,6 +104,8 @@ class BondedMaterial:
         if self.strengths not in ("truncated", "capped"):
             raise InputError(f"strengths = {self.strengths!r} is not one of "
                              "('truncated', 'capped'); see dem.lab.strengths")
+        if self.bond_model not in BOND_MODELS:
+            raise InputError(f"bond_model = {self.bond_model!r} is not one of {BOND_MODELS}")
         if int(self.seed) != self.seed:
             raise InputError(f"seed = {self.seed!r} must be an integer")
 

@@ -459,32 +459,37 @@ def bench_energy(quick: bool) -> dict:
     rows.append({"scene": "fcc specimen 3000 p., platen compression", "damping": 0.1,
                  **eb.summary()})
     rows += compression_energy()
+    if not quick:  # the reference cylinder itself over its ascending branch (about 2 min)
+        rows += compression_energy((0.0005, 0.001, 0.0015), reference=True)
     return {"rows": rows}
 
 
-def compression_energy(strains=(0.0005, 0.001, 0.0015, 0.002, 0.0025)) -> list[dict]:
-    """Energy balance of the compression scene (dem.lab, 50 x 100 mm specimen, mesh
-    platens, Hertz-Mindlin contacts, breakable TBBM bonds) at a series of strains."""
-    try:
-        from dem.lab.compression import CompressionTest
-        from dem.lab.parameters import BondedMaterial
-        from dem.lab.reference import default_cache
-        from dem.lab.specimens import small_cylinder
-        from dem.lab.stopping import StopCriteria
-    except ImportError as exc:
-        return [{"scene": "compression", "skipped": str(exc)}]
+def compression_energy(strains=(0.0005, 0.001, 0.0015, 0.002, 0.0025), *,
+                       reference: bool = False) -> list[dict]:
+    """Energy balance of the compression scene (dem.lab, case G material, mesh platens,
+    Hertz-Mindlin contacts, breakable TBBM bonds) at a series of strains: the 50 x 100 mm
+    specimen at dt = 2e-7 s on one thread, or with ``reference`` the reference cylinder
+    (100 x 200 mm, the benchmark's dt = 1e-7 s) on two."""
     from dem.energy import EnergyBalance
+    from dem.lab.compression import CompressionTest
+    from dem.lab.parameters import BondedMaterial
+    from dem.lab.reference import default_cache
+    from dem.lab.specimens import reference_cylinder, small_cylinder
+    from dem.lab.stopping import StopCriteria
 
-    numba.set_num_threads(1)
-    spec = small_cylinder(seed=1, cache=default_cache(), verbose=False)
-    test = CompressionTest(spec, BondedMaterial.reference(dt=2e-7))
+    numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS) if reference else 1)
+    if reference:
+        spec, dt, name = reference_cylinder(seed=1, cache=default_cache()), 1e-7, "100x200"
+    else:
+        spec, dt, name = small_cylinder(seed=1, cache=default_cache()), 2e-7, "50x100"
+    test = CompressionTest(spec, BondedMaterial.reference(dt=dt))
     _ = test.sim.pipeline  # built before the balance starts
     eb = EnergyBalance(test.sim)
     rows = []
     for target in strains:
         test.run(StopCriteria(post_peak=None, max_strain=target), chunk=250)
         last = test.monitor.last
-        rows.append({"scene": f"compression 50x100 mm, strain {last['strain']:.5f}",
+        rows.append({"scene": f"compression {name} mm, strain {last['strain']:.5f}",
                      "stress_MPa": last["stress"] / 1e6,
                      "broken": int(test.n_bonds0 - last["bonds_intact"]), **eb.summary()})
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)

@@ -66,6 +66,29 @@ def best(fn, reps: int = 7) -> tuple[float, float]:
     return min(w), min(c)
 
 
+def _alternated(fns: list, quick: bool, rounds: int = 4, reps: int = 7) -> dict:
+    """Best wall and CPU seconds per call of each ``(name, fn)`` on one and two threads,
+    ``{(name, threads): (wall, cpu)}``: the threads and the functions alternated over
+    several rounds, best of each, because the speed of this shared machine drifts by tens
+    of percent over minutes. ``fn`` picks its variant by ``numba.get_num_threads()``."""
+    timing: dict = {}
+    for _ in range(1 if quick else rounds):
+        for threads in (1, 2):
+            numba.set_num_threads(threads)
+            for name, fn in fns:
+                w, c = best(fn, 5 if quick else reps)
+                old = timing.get((name, threads), (np.inf, np.inf))
+                timing[(name, threads)] = (min(w, old[0]), min(c, old[1]))
+    return timing
+
+
+def _kernel_row(name: str, order: str, threads: int, nbonds: int, w: float, c: float) -> dict:
+    return {"kernel": name, "order": order, "threads": threads, "bonds": nbonds,
+            "ns_per_bond_wall": 1e9 * w / nbonds, "ns_per_bond_cpu": 1e9 * c / nbonds,
+            "Mbond_steps_per_s_wall": nbonds / w / 1e6,
+            "Mbond_steps_per_s_if_cores_idle": threads * nbonds / c / 1e6}
+
+
 # ----------------------------------------------------------------------------- kernel
 def bench_kernel(quick: bool) -> dict:
     from benchmarks.baseline_block_kernel import corot_parallel_v1, corot_serial_v1
@@ -90,62 +113,34 @@ def bench_kernel(quick: bool) -> dict:
                     (law._flag, law._nflag, True, law.live)),
                    ("co-rotational, now, no floc", T._corot_serial, T._corot_parallel,
                     (law._flag, law._nflag, False, law.live))]
-        # one and two threads alternated over several rounds, best of each: the speed of
-        # this shared machine drifts by tens of percent over minutes
-        timing: dict = {}
-        for _ in range(1 if quick else 4):
-            for threads in (1, 2):
-                numba.set_num_threads(threads)
-                for name, ser, par, extra in kernels:
-                    k = ser if threads == 1 else par
-                    w, c = best(lambda k=k, a=args, e=extra: k(*a, *e), 5 if quick else 7)
-                    old = timing.get((name, threads), (np.inf, np.inf))
-                    timing[(name, threads)] = (min(w, old[0]), min(c, old[1]))
-        for (name, threads), (w, c) in timing.items():
-            rows.append({"kernel": name, "order": order, "threads": threads,
-                         "bonds": law.n_bonds, "ns_per_bond_wall": 1e9 * w / law.n_bonds,
-                         "ns_per_bond_cpu": 1e9 * c / law.n_bonds,
-                         "Mbond_steps_per_s_wall": law.n_bonds / w / 1e6,
-                         "Mbond_steps_per_s_if_cores_idle": threads * law.n_bonds / c / 1e6})
-        # incremental (now) and the gather
+        def variant(ser, par, extra, a=args):  # the parallel one on two threads
+            return lambda: (par if numba.get_num_threads() > 1 else ser)(*a, *extra)
+
+        fns = [(name, variant(ser, par, extra)) for name, ser, par, extra in kernels]
+        rows += [_kernel_row(name, order, threads, law.n_bonds, w, c)
+                 for (name, threads), (w, c) in _alternated(fns, quick).items()]
+        # incremental (now)
         sim_i, law_i = bonded_specimen(n, order=order, formulation="incremental")
-        for threads in (1, 2):
-            numba.set_num_threads(threads)
-            w, c = best(lambda li=law_i, si=sim_i: li.compute(si.state, 1e-8, 1, 0.0),
-                        5 if quick else 11)
-            rows.append({"kernel": "incremental, now", "order": order, "threads": threads,
-                         "bonds": law_i.n_bonds, "ns_per_bond_wall": 1e9 * w / law_i.n_bonds,
-                         "ns_per_bond_cpu": 1e9 * c / law_i.n_bonds,
-                         "Mbond_steps_per_s_wall": law_i.n_bonds / w / 1e6,
-                         "Mbond_steps_per_s_if_cores_idle": threads * law_i.n_bonds / c / 1e6})
+        rows += [_kernel_row(name, order, threads, law_i.n_bonds, w, c)
+                 for (name, threads), (w, c) in _alternated(
+                     [("incremental, now",
+                       lambda li=law_i, si=sim_i: li.compute(si.state, 1e-8, 1, 0.0))],
+                     quick, rounds=1, reps=11).items()]
         # what a step's bond stage does now (the loads added onto the particles, no rows)
         # against the rows of the kernel "now, no floc" plus the gather, alternated
         stage = sim.pipeline.stages[1]
-        timing = {}
-        for _ in range(1 if quick else 4):
-            for threads in (1, 2):
-                numba.set_num_threads(threads)
-                for name, fn in (
-                        ("bond stage: loads added directly (now)",
-                         lambda law=law, st=st: law.accumulate(st, 1e-8, 0, 0.0)),
-                        ("bond stage: rows + gather (CSR)",
-                         lambda law=law, st=st, stage=stage, par=threads > 1: (
-                             law.compute(st, 1e-8, 0, 0.0),
-                             dem.gather.gather(stage.ptr, stage.ent, law.out, st.force,
-                                               st.torque, par))),
-                        ("gather (CSR) alone",
-                         lambda law=law, st=st, stage=stage, par=threads > 1:
-                         dem.gather.gather(stage.ptr, stage.ent, law.out, st.force,
-                                           st.torque, par))):
-                    w, c = best(fn, 5 if quick else 7)
-                    old = timing.get((name, threads), (np.inf, np.inf))
-                    timing[(name, threads)] = (min(w, old[0]), min(c, old[1]))
-        for (name, threads), (w, c) in timing.items():
-            rows.append({"kernel": name, "order": order, "threads": threads,
-                         "bonds": law.n_bonds, "ns_per_bond_wall": 1e9 * w / law.n_bonds,
-                         "ns_per_bond_cpu": 1e9 * c / law.n_bonds,
-                         "Mbond_steps_per_s_wall": law.n_bonds / w / 1e6,
-                         "Mbond_steps_per_s_if_cores_idle": threads * law.n_bonds / c / 1e6})
+
+        def gather(law=law, st=st, stage=stage):
+            dem.gather.gather(stage.ptr, stage.ent, law.out, st.force, st.torque,
+                              numba.get_num_threads() > 1)
+
+        stages = [("bond stage: loads added directly (now)",
+                   lambda law=law, st=st: law.accumulate(st, 1e-8, 0, 0.0)),
+                  ("bond stage: rows + gather (CSR)",
+                   lambda law=law, st=st: (law.compute(st, 1e-8, 0, 0.0), gather())),
+                  ("gather (CSR) alone", gather)]
+        rows += [_kernel_row(name, order, threads, law.n_bonds, w, c)
+                 for (name, threads), (w, c) in _alternated(stages, quick).items()]
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     return {"rows": rows}
 

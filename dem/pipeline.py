@@ -15,6 +15,7 @@ import numpy as np
 
 from .gather import build_csr, gather
 from .loads import add_gravity, add_point_loads
+from .parallel import PARALLEL_BONDS
 
 if TYPE_CHECKING:  # pragma: no cover
     from .simulation import Simulation
@@ -63,7 +64,7 @@ class BondForces(Stage):
         self.name = f"bonds: {law.name} ({law.n_bonds})"
 
     def setup(self, sim):
-        self.parallel = self.law.n_bonds >= 4096
+        self.parallel = self.law.n_bonds >= PARALLEL_BONDS
         self.n_particles = sim.state.n
         self.n_compactions = 0
         self._index()

@@ -9,13 +9,16 @@ import os
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numba as nb
 import numpy as np
 
 import dem
 from dem.contacts import HertzMindlin
+from dem import kernel_templates as kt
 from dem.contacts import contact_engine as ce
+from dem.contacts import contact_loops
 
 PROBE = textwrap.dedent("""
     import json
@@ -61,10 +64,10 @@ def test_digest_follows_the_kernel_module_source(tmp_path, monkeypatch):
     monkeypatch.syspath_prepend(str(tmp_path))
     import my_kernel_mod  # noqa: F401
 
-    d0 = ce._sources_digest("my_kernel_mod")
-    assert ce._sources_digest("my_kernel_mod") == d0
+    d0 = kt.sources_digest("template", ["my_kernel_mod"])
+    assert kt.sources_digest("template", ["my_kernel_mod"]) == d0
     mod.write_text("X = 2\n")
-    assert ce._sources_digest("my_kernel_mod") != d0
+    assert kt.sources_digest("template", ["my_kernel_mod"]) != d0
 
 
 def test_kernel_without_an_importable_name_still_runs():
@@ -79,7 +82,7 @@ def test_kernel_without_an_importable_name_still_runs():
         return inner(params, row, hist, c, overlap, n, vn, vt, wi, wj, ri, rj, reff, meff,
                      dt)
 
-    assert ce._kernel_name(local_kernel) is None
+    assert kt.kernel_name(local_kernel) is None
 
     class Local(HertzMindlin):
         def kernel(self):
@@ -105,7 +108,7 @@ def test_unwritable_loops_directory_falls_back_to_compiling(tmp_path, monkeypatc
     monkeypatch.setenv("DEM_LOOPS_DIR", str(blocker / "loops"))  # under a file: no mkdir
     from dem.contacts.hertz_mindlin import hertz_mindlin_force
 
-    assert ce._cached_loops(hertz_mindlin_force) is None
+    assert kt._cached(contact_loops, ("pp_loop",), {"kernel": hertz_mindlin_force}) is None
 
 
 def test_old_loop_versions_are_pruned_when_a_new_one_is_written(tmp_path, monkeypatch):
@@ -117,7 +120,7 @@ def test_old_loop_versions_are_pruned_when_a_new_one_is_written(tmp_path, monkey
     loops = tmp_path / "loops"
     (loops / "__pycache__").mkdir(parents=True)
     monkeypatch.setenv("DEM_LOOPS_DIR", str(loops))
-    mod, name = ce._kernel_name(hertz_mindlin_force)
+    mod, name = kt.kernel_name(hertz_mindlin_force)
     prefix = f"dem_contact_loops_{mod.replace('.', '_')}_{name}_"
     now = os.path.getmtime(loops)
     old = [f"{prefix}{k:020x}" for k in range(6)]  # k = 0 the most recently used
@@ -128,15 +131,17 @@ def test_old_loop_versions_are_pruned_when_a_new_one_is_written(tmp_path, monkey
     other = loops / f"{prefix}damped_{0:020x}.py"  # another kernel, older than all
     other.write_text("")
     os.utime(other, (now - 10_000, now - 10_000))
-    current = f"{prefix}{ce._sources_digest(mod)}"
+    template = Path(contact_loops.__file__).read_text()
+    current = f"{prefix}{kt.sources_digest(template, [mod])}"
     saved = sys.modules.get(current)
     try:
-        assert ce._cached_loops(hertz_mindlin_force) is not None
+        assert kt._cached(contact_loops, ("pp_loop", "pw_loop"),
+                          {"kernel": hertz_mindlin_force}) is not None
     finally:
         if saved is not None:
             sys.modules[current] = saved
     left = sorted(f.stem for f in loops.glob(f"{prefix}*.py"))
-    keep = ce.KEEP_LOOP_VERSIONS
+    keep = kt.KEEP_LOOP_VERSIONS
     assert left == sorted([current, *old[:keep - 1], other.stem])
     cached = sorted(f.name.split(".")[0] for f in (loops / "__pycache__").glob("*.nbi"))
     assert cached == sorted(old[:keep - 1])

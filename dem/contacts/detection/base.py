@@ -17,6 +17,7 @@ import numpy as np
 
 from ...errors import InputError
 from ...jit import serial_and_parallel
+from ...parallel import PARALLEL_SCAN
 from ...validation import check_range
 
 
@@ -40,7 +41,7 @@ _max_d2_serial, _max_d2_parallel = serial_and_parallel(_max_displacement2)
 
 def max_displacement2(pos: np.ndarray, ref: np.ndarray) -> float:
     """Largest squared displacement (m^2) of any particle from ``ref``; inf on NaN."""
-    return (_max_d2_parallel if pos.shape[0] >= 8192 else _max_d2_serial)(pos, ref)
+    return (_max_d2_parallel if pos.shape[0] >= PARALLEL_SCAN else _max_d2_serial)(pos, ref)
 
 
 def brute_force_pairs(pos: np.ndarray, radius: np.ndarray, skin: float = 0.0) -> np.ndarray:

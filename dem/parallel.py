@@ -1,0 +1,16 @@
+"""The sizes from which a stage runs its compiled loop on numba's thread pool.
+
+Below them a loop's work is too small to pay for waking the threads, so the serial
+variant runs (see :func:`dem.jit.serial_and_parallel`). Every stage reads its threshold
+here, so they are tuned in one place.
+"""
+
+#: bonds of one law from which its bond loop runs in parallel
+PARALLEL_BONDS = 4096
+#: listed contacts (pairs plus wall contacts) from which the contact loops run in parallel
+PARALLEL_CONTACTS = 8192
+#: particles from which per-particle loops (integration, gathers) run in parallel
+PARALLEL_PARTICLES = 4096
+#: particles from which a scan over all positions (the Verlet-list displacement check) runs
+#: in parallel
+PARALLEL_SCAN = 8192

@@ -8,17 +8,8 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
-from dem.contacts.timoshenko import (
-    _BLOCK,
-    _CHUNK,
-    _SERIES_T2,
-    _corot_align,
-    _corot_loads,
-    _corot_redo,
-    _qlog_series,
-    _qsqrt,
-    _store_corot,
-)
+from dem.contacts.bond_geometry import SERIES_T2, corot_align, qlog_series, qsqrt
+from dem.contacts.tbbm_kernels import BLOCK, CHUNK, corot_loads, corot_redo, store_corot
 from dem.jit import serial_and_parallel
 from dem.quaternion import qconj, qmul
 
@@ -28,9 +19,9 @@ def _fast_chunk_v1(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_fact
                       qeb, bowing, intact, floc, out, redo, keep_floc):
     """The block pass before the structure-of-arrays scratch: one row of 13 values per
     bond, each stage a short loop over the block (scalar code)."""
-    tmp = np.empty((_BLOCK, 13))
-    for b0 in range(ch * _CHUNK, min(nbond, (ch + 1) * _CHUNK), _BLOCK):
-        m = min(_BLOCK, nbond - b0)
+    tmp = np.empty((BLOCK, 13))
+    for b0 in range(ch * CHUNK, min(nbond, (ch + 1) * CHUNK), BLOCK):
+        m = min(BLOCK, nbond - b0)
         for s in range(m):
             b = b0 + s
             a = bi[b]
@@ -39,7 +30,7 @@ def _fast_chunk_v1(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_fact
                       (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
             tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
                       (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
-            qm = qmul(ta, _qsqrt(qmul(qconj(ta), tb)))
+            qm = qmul(ta, qsqrt(qmul(qconj(ta), tb)))
             t = tmp[s]
             for r in range(4):
                 t[r] = qm[r]
@@ -47,7 +38,7 @@ def _fast_chunk_v1(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_fact
                 t[8 + r] = tb[r]
         for s in range(m):
             t = tmp[s]
-            ok, rr, ta, tb, l = _corot_align(b0 + s, bi, bj, pos, (t[0], t[1], t[2], t[3]),
+            ok, rr, ta, tb, l = corot_align(b0 + s, bi, bj, pos, (t[0], t[1], t[2], t[3]),
                                              (t[4], t[5], t[6], t[7]),
                                              (t[8], t[9], t[10], t[11]), False)
             for r in range(4):
@@ -58,8 +49,8 @@ def _fast_chunk_v1(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_fact
         for s in range(m):
             t = tmp[s]
             rrc = (t[0], -t[1], -t[2], -t[3])
-            tha, t2a = _qlog_series(qmul(rrc, (t[4], t[5], t[6], t[7])))
-            thb, t2b = _qlog_series(qmul(rrc, (t[8], t[9], t[10], t[11])))
+            tha, t2a = qlog_series(qmul(rrc, (t[4], t[5], t[6], t[7])))
+            thb, t2b = qlog_series(qmul(rrc, (t[8], t[9], t[10], t[11])))
             for r in range(3):
                 t[4 + r] = tha[r]
                 t[8 + r] = thb[r]
@@ -68,28 +59,28 @@ def _fast_chunk_v1(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_fact
             b = b0 + s
             t = tmp[s]
             rr = (t[0], t[1], t[2], t[3])
-            ok, f = _corot_loads(b, (t[4], t[5], t[6]), (t[8], t[9], t[10]), abs(t[12]),
+            ok, f = corot_loads(b, (t[4], t[5], t[6]), (t[8], t[9], t[10]), abs(t[12]),
                                  L0, k, geom, strength, tau_factor, bowing)
-            ok = ok & (t[12] > 0.0) & (t[7] < _SERIES_T2)
+            ok = ok & (t[12] > 0.0) & (t[7] < SERIES_T2)
             live = intact[b] & ok
             redo[b] = intact[b] & (not ok)
-            _store_corot(b, live, rr, f, floc, out, keep_floc)
+            store_corot(b, live, rr, f, floc, out, keep_floc)
 
 
-def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
+def corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
                        bowing, intact, modes, break_step, step, floc, out, redo, keep_floc):
     nbond = bi.shape[0]
-    nchunk = (nbond + _CHUNK - 1) // _CHUNK
+    nchunk = (nbond + CHUNK - 1) // CHUNK
     for ch in nb.prange(nchunk):
         _fast_chunk_v1(ch, nbond, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea,
                        qeb, bowing, intact, floc, out, redo, keep_floc)
     nbroken = 0
     for b in nb.prange(nbond):
         if redo[b]:
-            nbroken += _corot_redo(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
+            nbroken += corot_redo(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
                                    qea, qeb, bowing, intact, modes, break_step, step, floc,
                                    out, keep_floc)
     return nbroken
 
 
-corot_serial_v1, corot_parallel_v1 = serial_and_parallel(_corotational_impl)
+corot_serial_v1, corot_parallel_v1 = serial_and_parallel(corotational_impl)

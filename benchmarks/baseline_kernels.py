@@ -6,7 +6,8 @@ from __future__ import annotations
 
 import numba as nb
 
-from dem.contacts.timoshenko import _E1, _break, _failure_mode, _write_out
+from dem.contacts.bond_geometry import E1
+from dem.contacts.tbbm_kernels import break_bond, failure_mode, write_out
 from dem.jit import serial_and_parallel
 from dem.quaternion import (
     norm,
@@ -21,7 +22,7 @@ from dem.quaternion import (
 )
 
 
-def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
+def corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
                        bowing, intact, modes, break_step, step, floc, out):
     nbond = bi.shape[0]
     nbroken = 0
@@ -38,7 +39,7 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
         chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
         l = norm(chord)
         x = scale(chord, 1.0 / l)
-        rr = qnormalize(qmul(qfrom_two_vectors(qrotate(qm, _E1), x), qm))
+        rr = qnormalize(qmul(qfrom_two_vectors(qrotate(qm, E1), x), qm))
         rrc = qconj(rr)
         tha = qlog(qmul(rrc, ta))
         thb = qlog(qmul(rrc, tb))
@@ -68,13 +69,13 @@ def _corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea
         f[7] = -f[1]
         f[2] = -(f[4] + f[10]) / l
         f[8] = -f[2]
-        mode = _failure_mode(f, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3], tau_factor,
+        mode = failure_mode(f, geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3], tau_factor,
                              strength[b, 0], strength[b, 1], strength[b, 2])
         if mode:
-            nbroken += _break(b, mode, intact, modes, break_step, step, out, floc)
+            nbroken += break_bond(b, mode, intact, modes, break_step, step, out, floc)
             continue
-        _write_out(out, b, rr, f)
+        write_out(out, b, rr, f)
     return nbroken
 
 
-corot_serial_v0, corot_parallel_v0 = serial_and_parallel(_corotational_impl)
+corot_serial_v0, corot_parallel_v0 = serial_and_parallel(corotational_impl)

@@ -93,7 +93,7 @@ def _kernel_row(name: str, order: str, threads: int, nbonds: int, w: float, c: f
 def bench_kernel(quick: bool) -> dict:
     from benchmarks.baseline_block_kernel import corot_parallel_v1, corot_serial_v1
     from benchmarks.baseline_kernels import corot_parallel_v0, corot_serial_v0
-    from dem.contacts import timoshenko as T
+    from dem.contacts import tbbm_kernels as T
 
     rows = []
     n = 20000
@@ -109,9 +109,9 @@ def bench_kernel(quick: bool) -> dict:
                     (redo, True)),
                    ("co-rotational, scalar block pass, no floc", corot_serial_v1,
                     corot_parallel_v1, (redo, False)),
-                   ("co-rotational, now", T._corot_serial, T._corot_parallel,
+                   ("co-rotational, now", T.corot_serial, T.corot_parallel,
                     (law._flag, law._nflag, True, law.live)),
-                   ("co-rotational, now, no floc", T._corot_serial, T._corot_parallel,
+                   ("co-rotational, now, no floc", T.corot_serial, T.corot_parallel,
                     (law._flag, law._nflag, False, law.live))]
         def variant(ser, par, extra, a=args):  # the parallel one on two threads
             return lambda: (par if numba.get_num_threads() > 1 else ser)(*a, *extra)
@@ -603,7 +603,7 @@ def bench_vector_width(quick: bool) -> dict:
     code = """
 import hashlib, json, numba
 from numba.core import config
-from dem.contacts import timoshenko as T
+from dem.contacts import tbbm_kernels as T
 from benchmarks.run import bonded_specimen, best
 sim, law = bonded_specimen(20000, order="lattice")
 st = sim.state
@@ -613,7 +613,7 @@ args = (law.i, law.j, st.pos, st.quat, law.L0, law.k, law.geom, law.strength,
 res = {}
 for th in (1, 2):
     numba.set_num_threads(th)
-    k = T._corot_serial if th == 1 else T._corot_parallel
+    k = T.corot_serial if th == 1 else T.corot_parallel
     res[th] = best(lambda k=k: k(*args), 7)[0] / law.n_bonds * 1e9
 print(json.dumps({"features": config.CPU_FEATURES, "bonds": law.n_bonds, "ns": res,
                   "out_sha1": hashlib.sha1(law.out.tobytes()).hexdigest()}))

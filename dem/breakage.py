@@ -1,7 +1,7 @@
 """Record of broken bonds and per-particle damage.
 
 Every bond that breaks is logged once, in the step it breaks: step, time (s),
-failure mode (see :data:`dem.contacts.base.BOND_MODES`), which law and bond,
+failure mode (see :data:`dem.contacts.bonded_law.BOND_MODES`), which law and bond,
 its two particles and where it broke (m). The location is the point between
 the two spheres on the line of centres, ``x_i + r_i / (r_i + r_j) (x_j - x_i)``,
 at the breaking step. Damage per particle is ``D_m = 1 - B / B0`` (spec
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .contacts.base import BOND_MODES
+from .contacts.bonded_law import BOND_MODES
 
 _FIELDS = ("step", "time", "mode", "law", "bond", "i", "j", "x", "y", "z")
 

@@ -26,75 +26,18 @@ from __future__ import annotations
 
 from types import SimpleNamespace
 
-import numba as nb
 import numpy as np
 
-from .contacts.timoshenko import TimoshenkoBond, _corot_frame, _qlog_general
 from .gather import build_csr, gather
-from .quaternion import qconj, qmul, rotvec_to_quat
-
-
-@nb.njit(cache=True)
-def _corot_energy(bi, bj, pos, quat, L0, k, qea, qeb, bowing, mask):
-    """Elastic energy (J) of co-rotational TBBM bonds from their deformations: axial
-    ``k_ax e^2/2``, torsion ``k_to (th_ax - th_bx)^2/2`` and, per bending plane,
-    ``(k3 (th_a^2 + th_b^2) + 2 k4 th_a th_b)/2`` (the forces are its gradient), summed
-    over the bonds where ``mask`` is True."""
-    u = 0.0
-    for b in range(bi.shape[0]):
-        if not mask[b]:
-            continue
-        _, rr, ta, tb, l = _corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
-        rrc = qconj(rr)
-        tha = _qlog_general(qmul(rrc, ta))
-        thb = _qlog_general(qmul(rrc, tb))
-        ext = l - L0[b]
-        if bowing:
-            ext += L0[b] / 30.0 * (2.0 * tha[1] * tha[1] - tha[1] * thb[1]
-                                   + 2.0 * thb[1] * thb[1] + 2.0 * tha[2] * tha[2]
-                                   - tha[2] * thb[2] + 2.0 * thb[2] * thb[2])
-        dt = tha[0] - thb[0]
-        u += 0.5 * (k[b, 0] * ext * ext + k[b, 1] * dt * dt
-                    + k[b, 4] * (tha[1] ** 2 + thb[1] ** 2 + tha[2] ** 2 + thb[2] ** 2)
-                    + 2.0 * k[b, 5] * (tha[1] * thb[1] + tha[2] * thb[2]))
-    return u
-
-
-def _complementary_energy(law: TimoshenkoBond) -> float:
-    """Elastic energy (J) of TBBM bonds from their local end forces (any formulation): with
-    end A clamped, the end-B loads of each plane against the 2x2 stiffness of end B."""
-    f = law.local_forces()[law.intact]
-    k = law.k[law.intact]
-    kax, kto, k1, k2, k3 = k[:, 0], k[:, 1], k[:, 2], k[:, 3], k[:, 4]
-    det = k1 * k3 - k2 * k2
-    # plane x-y: (F_by, M_bz) against [[k1, -k2], [-k2, k3]]; x-z: (F_bz, M_by), [[k1, k2],
-    # [k2, k3]]; quadratic forms of the inverses
-    fy, mz, fz, my = f[:, 7], f[:, 11], f[:, 8], f[:, 10]
-    bend = (k3 * fy * fy + 2 * k2 * fy * mz + k1 * mz * mz
-            + k3 * fz * fz - 2 * k2 * fz * my + k1 * my * my) / det
-    return float(0.5 * np.sum(f[:, 6] ** 2 / kax + f[:, 9] ** 2 / kto + bend))
+from .quaternion import rotvec_to_quat
 
 
 def bond_energy(law, state, mask=None) -> float:
-    """Elastic energy (J) stored in one bonded law's intact bonds (or, co-rotational only,
-    in the bonds of ``mask`` whether intact or not: the energy a breaking bond releases).
-
-    TBBM co-rotational: from the deformations (exact for its forces); TBBM incremental:
-    from the local end forces. Other laws: their own ``elastic_energy(state)`` if they have
-    one, else ``NotImplementedError``.
-    """
-    if isinstance(law, TimoshenkoBond):
-        if law.formulation == "corotational":
-            return float(_corot_energy(law.i, law.j, state.pos, state.quat, law.L0, law.k,
-                                       law.qea, law.qeb, law.bowing,
-                                       law.intact if mask is None else mask))
-        if mask is not None:
-            raise NotImplementedError("released energy needs the co-rotational formulation")
-        return _complementary_energy(law)
-    fn = getattr(law, "elastic_energy", None)
-    if fn is None:
-        raise NotImplementedError(f"no elastic energy for bond law {type(law).__name__}")
-    return float(fn(state))
+    """Elastic energy (J) stored in one bonded law's intact bonds (or in the bonds of
+    ``mask`` whether intact or not: the energy a breaking bond releases), as the law
+    reports it (:meth:`dem.BondedLaw.elastic_energy`; ``NotImplementedError`` where it
+    cannot)."""
+    return float(law.elastic_energy(state, mask))
 
 
 def contact_energy(sim) -> float:

@@ -13,14 +13,13 @@ from .errors import InputError, InstabilityError, NotStaticError
 from .fused import MIN_CHUNK, fused_runner, steps_to_next_operation
 from .integrator import leapfrog_parallel, leapfrog_serial, nonfinite_particles
 from .loads import PointLoad
+from .parallel import PARALLEL_PARTICLES
 from .pipeline import BondForces, Gravity, Pipeline, PointLoads, ResetLoads, Stage
 from .quaternion import rotvec_to_quat
 from .state import ParticleState
 from .static import StaticResult, solve_linear_static
 from .timestep import TimeStepEstimate, estimate_time_step
 from .validation import check_range
-
-PARALLEL_PARTICLES = 4096
 
 
 class Simulation:

@@ -15,10 +15,9 @@ import numba as nb
 import numpy as np
 
 import dem
-from dem.contacts import HertzMindlin
 from dem import kernel_templates as kt
+from dem.contacts import HertzMindlin, contact_loops
 from dem.contacts import contact_engine as ce
-from dem.contacts import contact_loops
 
 PROBE = textwrap.dedent("""
     import json

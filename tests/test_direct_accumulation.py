@@ -13,9 +13,10 @@ import pytest
 
 import dem
 from dem.bonding import bond_pairs
-from dem.contacts import timoshenko as T
+from dem.contacts import tbbm_kernels as T
 from dem.energy import EnergyBalance
 from dem.gather import build_csr, gather_serial
+from dem.parallel import PARALLEL_BONDS
 from dem.quaternion import rotvec_to_quat
 
 R = 0.001
@@ -60,7 +61,7 @@ def _direct(st, law, nparts):
     force, torque = np.zeros_like(st.force), np.zeros_like(st.torque)
     nflag, ndef = np.zeros(nparts, np.int64), np.zeros(nparts, np.int64)
     dpid, dbuf = np.zeros(dstart[-1], np.int64), np.zeros((dstart[-1], 6))
-    nbroken = T._corot_add(pstart, pbound, plive, law.i, law.j, st.pos, st.quat, law.L0, law.k,
+    nbroken = T.corot_add(pstart, pbound, plive, law.i, law.j, st.pos, st.quat, law.L0, law.k,
                            law.geom, law.strength, law.tau_factor, law.qea, law.qeb,
                            law.bowing, law.intact, law.mode, law.break_step, 0, law.floc,
                            law.out, law._flag, nflag, False, force, torque, dstart, ndef,
@@ -127,7 +128,7 @@ def test_simulation_accumulates_and_fills_end_loads_on_demand():
 
 def test_small_and_incremental_laws_keep_the_gather():
     st, law = _block(n=6)
-    assert law.n_bonds < T.PARALLEL_THRESHOLD and not law.adds_loads_directly
+    assert law.n_bonds < PARALLEL_BONDS and not law.adds_loads_directly
     st, law = _block()
     inc = dem.TimoshenkoBond(E=30e9, nu=0.2, formulation="incremental")
     inc.bind(st, law.i, law.j)

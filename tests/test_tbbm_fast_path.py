@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import dem
-from dem.contacts import timoshenko as T
+from dem.contacts import bond_geometry as G
+from dem.contacts import tbbm_kernels as T
 from dem.quaternion import rotvec_to_quat
 
 
@@ -18,8 +19,8 @@ from dem.quaternion import rotvec_to_quat
 def _general_loads(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb, bowing):
     out = np.empty((bi.shape[0], 8))
     for b in range(bi.shape[0]):
-        _, rr, ta, tb, l = T._corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
-        _, f = T._corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor, bowing,
+        _, rr, ta, tb, l = G.corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
+        _, f = T.corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor, bowing,
                                True)
         for m in range(8):
             out[b, m] = f[m]

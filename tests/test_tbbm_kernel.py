@@ -6,6 +6,7 @@ import pytest
 import dem
 from dem.contacts.strengths import draw_strengths
 from dem.contacts.timoshenko import stiffness_scalars
+from dem.parallel import PARALLEL_BONDS
 from dem.quaternion import rotvec_to_quat
 
 
@@ -111,19 +112,19 @@ def test_bond_radius_from_multiplier():
 
 @pytest.mark.parametrize("formulation", ["corotational", "incremental"])
 def test_parallel_kernel_equals_serial(formulation, monkeypatch):
-    """The prange kernels (used above PARALLEL_THRESHOLD bonds) compile and agree with the
+    """The prange kernels (used from PARALLEL_BONDS bonds) compile and agree with the
     serial ones on a deformed random assembly, breakage included."""
     from scipy.spatial import cKDTree
 
-    from dem.contacts import timoshenko as T
+    from dem.contacts import timoshenko as TB
 
     rng = np.random.default_rng(11)
     pos = rng.random((1500, 3)) * 0.04
     pairs = cKDTree(pos).query_pairs(0.006, output_type="ndarray")
-    assert len(pairs) > T.PARALLEL_THRESHOLD
+    assert len(pairs) > PARALLEL_BONDS
     results = []
     for threshold in (10**9, 1):
-        monkeypatch.setattr(T, "PARALLEL_THRESHOLD", threshold)
+        monkeypatch.setattr(TB, "PARALLEL_BONDS", threshold)
         st = dem.ParticleState(pos.copy(), radius=0.002, density=2700)
         law = dem.TimoshenkoBond(E=35e9, nu=0.2, strength=(500e6, 3e6, 3e6),
                                  cov=(0.8, 0.8, 0.8), formulation=formulation)

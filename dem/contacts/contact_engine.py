@@ -172,7 +172,7 @@ class ContactEngine:
                              f"= {self.nmat ** 2} rows; got shape {self.params.shape}")
         law.check_materials(st.material, "particle material")
         self.loops = loops_for(law.kernel())
-        self.bond_laws = [b for b in sim.bond_laws if getattr(b, "excludes_contact", True)]
+        self.bond_laws = [b for b in sim.bond_laws if not b.overlays_contact]
         ri = np.asarray(getattr(sim, "overlap_ref_i", np.zeros(0, np.int64)), np.int64)
         rj = np.asarray(getattr(sim, "overlap_ref_j", np.zeros(0, np.int64)), np.int64)
         rv = np.asarray(getattr(sim, "overlap_ref", np.zeros(0)), float)

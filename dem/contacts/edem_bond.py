@@ -38,7 +38,8 @@ import numpy as np
 from ..errors import InputError
 from ..jit import serial_and_parallel
 from ..validation import check_positive, check_range
-from .base import BondedLaw
+from .bonded_law import BondedLaw
+from .strengths import draw_strengths
 
 TENSILE_SIGNS = {"tension-positive": 0, "absolute": 1}
 
@@ -153,7 +154,13 @@ class EdemBond(BondedLaw):
     """
 
     name = "edem_bond"
-    excludes_contact = False  # Hertz-Mindlin adds to the bond where particles overlap
+    overlays_contact = True  # Hertz-Mindlin adds to the bond where particles overlap
+    stress_measures = (("tension", "Pa"), ("shear", "Pa"))
+    strength_columns = ("tension", "shear")
+
+    def strengths(self) -> np.ndarray:
+        """``sigma_max``, ``tau_max`` per bond (Pa), (n, 2)."""
+        return np.column_stack([self.smax, self.tmax])
 
     def __init__(self, normal_stiffness, shear_stiffness, *, radius=None, radius_scale=None,
                  normal_strength=np.inf, shear_strength=np.inf, apply_moment: bool = True,
@@ -183,6 +190,22 @@ class EdemBond(BondedLaw):
         check_range("nu", nu, -1.0, 0.5, low_inclusive=False, high_inclusive=False)
         kn = E / check_positive("length", length)
         return cls(kn, kn / (2.0 * (1.0 + nu)), **kw)
+
+    @classmethod
+    def from_material(cls, mat, mean_length: float) -> EdemBond:
+        """The usual mapping of a modulus onto stiffness per unit area: ``k_n = E_b / L``
+        over the specimen's ``mean_length`` (m) of bond, ``k_t = k_n / (2 (1 + nu_b))``,
+        ``R_b = lam min(r_A, r_B)``."""
+        return cls.from_modulus(mat.E_b, mat.nu_b, mean_length, radius_scale=mat.lam)
+
+    def assign_material_strengths(self, mat) -> None:
+        """``sigma_max``, ``tau_max`` per bond: the TBBM's tensile and shear strengths drawn
+        as for the TBBM (same seed, CoVs and distribution), so both models see the same
+        scatter. It has no compressive failure."""
+        s = draw_strengths(self.n_bonds, (mat.S_C, mat.S_T, mat.S_S),
+                           (mat.cov_C, mat.cov_T, mat.cov_S), int(mat.seed), mat.strengths)
+        self.smax[:] = np.maximum(s[:, 1], 1e-3)  # a zero would divide in the failure test
+        self.tmax[:] = np.maximum(s[:, 2], 1e-3)
 
     def setup(self, state) -> None:
         nb_ = self.n_bonds

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contacts.base import BOND_MODES
+from ..contacts.bonded_law import BOND_MODES
 
 
 def bond_arrays(sim) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -61,33 +61,19 @@ def broken_by_mode(sim) -> dict[str, int]:
 
 
 def bond_stresses(law) -> np.ndarray | None:
-    """Peak tensile, peak compressive and shear stress per bond (Pa), (n_bonds, 3), or
-    ``None`` when the law does not report stresses."""
-    fn = getattr(law, "stresses", None)
-    if fn is None:
-        return None
+    """The law's stress measures per bond (Pa), (n_bonds, len(law.stress_measures)), or
+    ``None`` when the law reports none (:meth:`dem.BondedLaw.stresses`)."""
     try:
-        return np.asarray(fn(), float)
-    except (NotImplementedError, AttributeError):
+        return np.asarray(law.stresses(), float)
+    except NotImplementedError:
         return None
 
 
 def bond_utilisation(law) -> np.ndarray | None:
-    """Largest ratio of stress to strength per bond over the three modes (0 = unloaded,
-    1 = about to break); ``None`` when the law reports no stresses or has no finite
-    strength."""
-    s = bond_stresses(law)
-    strength = getattr(law, "strength", None)
-    if s is None or strength is None:
-        return None
-    strength = np.asarray(strength, float)  # columns: compression, tension, shear
-    if not np.isfinite(strength).any():
-        return None
-    # stresses() columns: tension, compression, shear
-    ratio = np.stack([s[:, 1] / strength[:, 0], s[:, 0] / strength[:, 1],
-                      s[:, 2] / strength[:, 2]], axis=1)
-    ratio[~np.isfinite(ratio)] = 0.0
-    return np.max(ratio, axis=1)
+    """Largest ratio of stress to strength per bond over the law's failure modes (0 =
+    unloaded, 1 = about to break); ``None`` when the law reports no stresses or has no
+    finite strength (:meth:`dem.BondedLaw.utilisation_now`)."""
+    return law.utilisation_now()
 
 
 def bond_stress_magnitude(law) -> np.ndarray | None:

@@ -257,11 +257,18 @@ def read_scene(path: str | os.PathLike) -> dict:
     path = Path(path)
     if not path.exists():
         raise InputError(f"scene file {path} does not exist")
+    if path.is_dir():
+        raise InputError(f"scene file {path} is a folder: give a scene file (.toml)")
     try:
         with open(path, "rb") as fh:
             return tomllib.load(fh)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"{path.name} is not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise InputError(f"{path} is not a text (TOML) file") from None
+    except OSError as exc:
+        raise InputError(f"scene file {path} cannot be read: [Errno {exc.errno}] "
+                         f"{exc.strerror}") from None
 
 
 def load_scene(source: str | os.PathLike | dict, *, base: str | os.PathLike | None = None
@@ -691,31 +698,27 @@ def _wall(data, k: int, root: Path, names: list[str], nmat: int):
 
 # --------------------------------------------------------------------------- bonds
 def bond_laws() -> dict[str, type]:
-    """Bond laws a scene may name: ``law = "<name>"``."""
-    from ..contacts import TimoshenkoBond
+    """Bond laws a scene may name: ``law = "<name>"`` (the registered ones,
+    :mod:`dem.registry`; ``"package.module:Class"`` works too)."""
+    from ..registry import lookup, names
 
-    laws: dict[str, type] = {"timoshenko": TimoshenkoBond}
-    try:
-        from .. import contacts
-
-        for obj in vars(contacts).values():
-            if isinstance(obj, type) and getattr(obj, "name", None) and \
-                    hasattr(obj, "bind") and obj.name not in laws:
-                laws[obj.name] = obj
-    except ImportError:  # pragma: no cover
-        pass
-    return laws
+    return {n: lookup("bond", n) for n in names("bond")}
 
 
 def _bonds(sim, data, k: int, structure_bonds: dict, seed: int, root: Path) -> None:
     laws = bond_laws()
     where = f"bonds #{k + 1}"
     law_name = data.get("law", "timoshenko") if isinstance(data, dict) else None
-    if law_name not in laws:
+    if isinstance(law_name, str) and ":" in law_name:
+        from ..registry import lookup
+
+        cls = lookup("bond", law_name, f"{where}.law")
+    elif law_name not in laws:
         hint = difflib.get_close_matches(str(law_name), list(laws), 1)
         more = f"; did you mean {hint[0]!r}?" if hint else ""
         raise InputError(f"{where}.law = {law_name!r} is not one of {tuple(laws)}{more}")
-    cls = laws[law_name]
+    else:
+        cls = laws[law_name]
     params = [p for p in inspect.signature(cls.__init__).parameters if p != "self"]
     selectors = ("group", "pairs", "pairs_file", "eta")
     t = _Table(data, where, ("law",) + selectors + tuple(params))

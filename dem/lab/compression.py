@@ -25,25 +25,33 @@ from pathlib import Path
 import numpy as np
 
 from ..bonding import bond_pairs, create_bonds
-from ..contacts.base import BondedLaw
+from ..contacts.bonded_law import BondedLaw
 from ..contacts.edem_bond import EdemBond
 from ..contacts.hertz_mindlin import HertzMindlin
-from ..contacts.strengths import draw_strengths
 from ..contacts.timoshenko import TimoshenkoBond
 from ..errors import InputError
+from ..io.progress import kernel_count, kernel_report
 from ..materials import Interaction, Material, MaterialTable
 from ..packing import BoxMould, CylinderMould, Packing, load
+from ..registry import lookup
 from ..simulation import Simulation
 from ..state import ParticleState
 from ..validation import check_range
 from ..walls import MeshWall
-from .monitor import CompressionMonitor, radial_pairs
+from .monitor import COLUMNS, CompressionMonitor, radial_pairs
 from .parameters import BondedMaterial
 from .result import CompressionResult
 from .stopping import StopCriteria
-from .strengths import assign_strengths
 
 PARTICLE, PLATE = 0, 1  # material indices
+
+#: when the recording of a test takes a frame (besides the first, the last and the peak
+#: stress): each time another ``broken`` of all bonds has broken or the stress has moved
+#: by ``stress_MPa``, checked ``checks_per_sample`` times per sample of the curve; bond
+#: lines in a frame at most every ``bonds_every_samples`` samples (they are most of the
+#: file), particles, damage and cracks in every frame
+RECORD_EVENTS = {"broken": 0.006, "stress_MPa": 4.0, "checks_per_sample": 5,
+                 "bonds_every_samples": 20}
 
 
 def specimen_area(packing: Packing, area: float | None = None) -> float:
@@ -70,30 +78,20 @@ def material_table(mat: BondedMaterial) -> MaterialTable:
 
 
 def bond_law(mat: BondedMaterial, mean_length: float | None = None) -> BondedLaw:
-    """The bond law of ``mat``: the TBBM (strengths and CoVs, seeded), or for
-    ``bond_model="edem"`` EDEM's legacy bond with the usual mapping of a modulus onto
-    stiffness per unit area, ``k_n = E_b / L`` over the specimen's ``mean_length`` (m) of
-    bond, ``k_t = k_n / (2 (1 + nu_b))``, and ``R_b = lam min(r_A, r_B)``; its strengths
-    are set per bond by :func:`set_legacy_strengths`."""
-    if mat.bond_model == "edem":
-        if mean_length is None:
-            raise InputError("the legacy bond needs the mean bond length (m)")
-        return EdemBond.from_modulus(mat.E_b, mat.nu_b, mean_length, radius_scale=mat.lam)
-    return TimoshenkoBond(mat.E_b, mat.nu_b, radius_multiplier=mat.lam,
-                          strength=(mat.S_C, mat.S_T, mat.S_S),
-                          cov=(mat.cov_C, mat.cov_T, mat.cov_S), seed=int(mat.seed),
-                          formulation=mat.formulation,
-                          store_local_forces=mat.formulation == "incremental")
+    """The bond law of ``mat``: the registered bond law named ``mat.bond_model`` (``"tbbm"``,
+    ``"edem"``, ``"parallel_bond"``, a user's ``"module:Class"``...) built by its
+    :meth:`~dem.BondedLaw.from_material` for bonds ``mean_length`` (m) long on average
+    (laws with stiffness per unit area need it)."""
+    cls = lookup("bond", mat.bond_model, "bond_model")
+    if mean_length is None:
+        mean_length = float("nan")
+    return cls.from_material(mat, mean_length)
 
 
 def set_legacy_strengths(law: EdemBond, mat: BondedMaterial) -> None:
-    """The legacy bond's ``sigma_max`` and ``tau_max`` per bond: the TBBM's tensile and
-    shear strengths drawn as for the TBBM (same seed, CoVs and distribution), so both
-    models see the same scatter. It has no compressive failure."""
-    s = draw_strengths(law.n_bonds, (mat.S_C, mat.S_T, mat.S_S),
-                       (mat.cov_C, mat.cov_T, mat.cov_S), int(mat.seed), mat.strengths)
-    law.smax[:] = np.maximum(s[:, 1], 1e-3)  # a zero would divide in the failure test
-    law.tmax[:] = np.maximum(s[:, 2], 1e-3)
+    """The legacy bond's ``sigma_max`` and ``tau_max`` per bond from ``mat``
+    (:meth:`dem.contacts.EdemBond.assign_material_strengths`)."""
+    law.assign_material_strengths(mat)
 
 
 def floor_strengths(law: TimoshenkoBond, floor: float = 1e-3) -> int:
@@ -124,7 +122,9 @@ class CompressionTest:
     n_pairs
         Pairs of opposite surface particles for the radial strain (thesis: 4).
     record
-        Path of a rerun recording (``.rrd``) or None; ``record_every`` steps apart.
+        Path of a rerun recording (``.rrd``) or None. Frames are taken on events
+        (:data:`RECORD_EVENTS`: bonds breaking, the stress moving, its peak, the first
+        and last step), or ``record_every`` steps apart when that is given.
     """
 
     def __init__(self, specimen: Packing | str | Path, material: BondedMaterial | None = None,
@@ -171,16 +171,10 @@ class CompressionTest:
                                 velocity=(0.0, 0.0, -v), material=PLATE, name="top_plate")
         self.contacts = HertzMindlin(material_table(mat), walls=[self.bottom, self.top])
         sim.add_contact_law(self.contacts)
-        if mat.bond_model == "edem":
-            bi, bj = bond_pairs(pos, r, mat.eta)
-            length = float(np.mean(np.linalg.norm(pos[bj] - pos[bi], axis=1))) if bi.size else 1.0
-            self.bonds = create_bonds(sim, bond_law(mat, length), mat.eta)
-            set_legacy_strengths(self.bonds, mat)
-        else:
-            self.bonds = create_bonds(sim, bond_law(mat), mat.eta)
-            assign_strengths(self.bonds, (mat.S_C, mat.S_T, mat.S_S),
-                             (mat.cov_C, mat.cov_T, mat.cov_S), int(mat.seed), mat.strengths)
-            floor_strengths(self.bonds)
+        bi, bj = bond_pairs(pos, r, mat.eta)
+        length = float(np.mean(np.linalg.norm(pos[bj] - pos[bi], axis=1))) if bi.size else 1.0
+        self.bonds = create_bonds(sim, bond_law(mat, length), mat.eta)
+        self.bonds.assign_material_strengths(mat)
         self.pairs = radial_pairs(pos, r, self.n_pairs)
         self.monitor = CompressionMonitor(self.top, self.bottom, z_top, z_bot, self.area,
                                           self.pairs, sim.bond_laws)
@@ -188,14 +182,35 @@ class CompressionTest:
         self.sim = sim
         self.n_bonds0 = int(self.bonds.n_bonds)
         self.recorder = None
+        self._live_step, self._live_row = -1, {}
         if self.record is not None:
-            from ..io import RerunRecorder
+            self.recorder = sim.add_recorder(self._recorder())
 
-            every = self.record_every or 20 * self.sample_every
-            self.recorder = sim.add_recorder(RerunRecorder(
-                self.record, every=every, colour_by="damage", bonds="utilisation",
-                series={"stress_MPa": lambda s: self.monitor.last["stress"] / 1e6,
-                        "strain": lambda s: self.monitor.last["strain"]}))
+    def _recorder(self):
+        """The rerun recorder: every ``record_every`` steps if given, else on events
+        (``RECORD_EVENTS``) so that the frames follow the crack growth."""
+        from ..io import Events, RerunRecorder
+
+        series = {"stress_MPa": lambda s: self.live(s)["stress"] / 1e6,
+                  "strain": lambda s: self.live(s)["strain"],
+                  "radial_strain": lambda s: self.live(s)["radial_strain"]}
+        look = {"colour_by": "damage", "bonds": "utilisation", "series": series}
+        if self.record_every is not None:
+            return RerunRecorder(self.record, every=self.record_every, **look)
+        ev = RECORD_EVENTS
+        events = Events(check_every=max(1, self.sample_every // ev["checks_per_sample"]),
+                        broken=ev["broken"], peak="stress_MPa",
+                        changes={"stress_MPa": (series["stress_MPa"], ev["stress_MPa"])})
+        return RerunRecorder(self.record, events=events,
+                             bonds_every=ev["bonds_every_samples"] * self.sample_every, **look)
+
+    def live(self, sim) -> dict[str, float]:
+        """The monitor's measures (stress, strain...) at the current step, without
+        adding a sample to the curve; computed once per step."""
+        if self._live_step != sim.step_count:
+            self._live_row = dict(zip(COLUMNS, self.monitor.sample(sim).tolist()))
+            self._live_step = sim.step_count
+        return self._live_row
 
     def describe(self) -> list[str]:
         """One line per fact of the scene (particles, bonds, plates, dt, speeds)."""
@@ -227,8 +242,14 @@ class CompressionTest:
         last = t0
         start_steps = sim.step_count
         reason = None
+        kernels = kernel_count() if progress is not None else None
         while reason is None:
             sim.run(chunk)
+            if kernels is not None:  # the first chunk compiles (or loads) the kernels
+                line = kernel_report(kernels, time.perf_counter() - t0, chunk)
+                kernels = None
+                if line is not None:
+                    progress(f"  {line}")
             data = self.monitor.arrays()
             wall = time.perf_counter() - t0
             reason = stop.reason(data["strain"], data["stress"], sim.step_count - start_steps,
@@ -244,6 +265,6 @@ class CompressionTest:
                          f"({(sim.step_count - start_steps) / wall:,.0f} steps/s)")
         wall = time.perf_counter() - t0
         if self.recorder is not None:
-            self.recorder.record(sim)
+            self.recorder.finish(sim)  # the peak frame if held back, and the last step
             self.recorder.close()
         return CompressionResult.from_test(self, reason, wall, sim.step_count - start_steps)

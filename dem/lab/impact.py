@@ -24,9 +24,8 @@ from ..packing import CylinderMould, Packing
 from ..simulation import Simulation
 from ..state import ParticleState
 from ..validation import check_positive, check_range
-from .compression import bond_law, floor_strengths
+from .compression import bond_law
 from .parameters import BondedMaterial
-from .strengths import assign_strengths
 
 
 @dataclass
@@ -95,9 +94,7 @@ def ball_impact(packing: Packing, speed: float, material: BondedMaterial | None 
     tab.set_interaction(0, 1, restitution=restitution, friction=friction)
     sim.add_contact_law(HertzMindlin(tab))
     law = create_bonds(sim, bond_law(mat), mat.eta, select=np.arange(n))
-    assign_strengths(law, (mat.S_C, mat.S_T, mat.S_S), (mat.cov_C, mat.cov_T, mat.cov_S),
-                     int(mat.seed), mat.strengths)
-    floor_strengths(law)
+    law.assign_material_strengths(mat)
     wave = math.sqrt(mat.E_b / mat.density)  # bar wave speed (m/s)
     duration = 2.0 * (m.height + 2 * ball_radius) / speed + 4.0 * m.diameter / wave
     steps = int(math.ceil(duration / dt))

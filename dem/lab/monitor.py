@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contacts.base import BOND_MODES
+from ..contacts.bonded_law import BOND_MODES
 
 #: columns of a sample, in order
 COLUMNS = ("step", "time", "z_top", "z_bottom", "force_top", "force_bottom", "overlap_top",
@@ -77,6 +77,10 @@ class CompressionMonitor:
         return float(np.mean(np.sqrt(np.einsum("ij,ij->i", d, d))))
 
     def __call__(self, sim) -> None:
+        self.rows.append(self.sample(sim))
+
+    def sample(self, sim) -> np.ndarray:
+        """The measures of the current step, in the order of :data:`COLUMNS` (not kept)."""
         a = self.axis
         dt = sim.dt if sim.step_count > 0 else 0.0
         # the contact stage saw the plates before this step moved them
@@ -97,7 +101,7 @@ class CompressionMonitor:
                         fb / self.area, dia, (dia - self.d0) / self.d0, counts[1], counts[2],
                         counts[3], counts[4], counts[0],
                         self.top.n_contacts + self.bottom.n_contacts], float)
-        self.rows.append(row)
+        return row
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The samples as named columns."""

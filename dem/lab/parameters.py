@@ -45,8 +45,9 @@ _RANGES: dict[str, tuple] = {
 }
 
 
-#: the bond laws a test can use: the TBBM, or EDEM's legacy bond for comparison
-BOND_MODELS = ("tbbm", "edem")
+#: the bond laws the package ships that a test can use (any registered law with
+#: ``from_material`` works too: :mod:`dem.registry`)
+BOND_MODELS = ("tbbm", "edem", "parallel_bond")
 
 
 @dataclass(frozen=True)
@@ -104,8 +105,13 @@ class BondedMaterial:
         if self.strengths not in ("truncated", "capped"):
             raise InputError(f"strengths = {self.strengths!r} is not one of "
                              "('truncated', 'capped'); see dem.lab.strengths")
-        if self.bond_model not in BOND_MODELS:
-            raise InputError(f"bond_model = {self.bond_model!r} is not one of {BOND_MODELS}")
+        from ..contacts.bonded_law import BondedLaw
+        from ..registry import lookup
+
+        cls = lookup("bond", self.bond_model, "bond_model")  # names the registered ones
+        if cls.from_material.__func__ is BondedLaw.from_material.__func__:
+            raise InputError(f"bond_model = {self.bond_model!r}: {cls.__name__} defines no "
+                             "from_material(mat, mean_length), so a test cannot build it")
         if int(self.seed) != self.seed:
             raise InputError(f"seed = {self.seed!r} must be an integer")
 

@@ -24,6 +24,7 @@ import numba as nb
 import numpy as np
 
 from ..errors import InputError
+from ..registry import lookup, register
 from ..validation import check_positive, check_range, check_shape
 
 
@@ -426,17 +427,22 @@ class MeshMould(Mould):
                 "faces": np.asarray(self.mesh.faces).tolist(), "band": self._band}
 
 
-def mould_from_dict(desc: dict) -> Mould:
-    """Rebuild a mould from :meth:`Mould.to_dict`."""
-    kind = desc.get("kind")
-    if kind == "box":
-        return BoxMould(desc["lo"], desc["hi"])
-    if kind == "cylinder":
-        return CylinderMould(desc["diameter"], desc["height"], desc["base"])
-    if kind == "mesh":
-        import trimesh
+def _mesh_from_dict(desc: dict) -> Mould:
+    import trimesh
 
-        mesh = trimesh.Trimesh(np.asarray(desc["vertices"], float),
-                               np.asarray(desc["faces"], np.int64), process=False)
-        return MeshMould(mesh, band=desc.get("band"))
-    raise InputError(f"mould kind = {kind!r} is not one of ('box', 'cylinder', 'mesh')")
+    mesh = trimesh.Trimesh(np.asarray(desc["vertices"], float),
+                           np.asarray(desc["faces"], np.int64), process=False)
+    return MeshMould(mesh, band=desc.get("band"))
+
+
+register("mould", "box", lambda desc: BoxMould(desc["lo"], desc["hi"]))
+register("mould", "cylinder",
+         lambda desc: CylinderMould(desc["diameter"], desc["height"], desc["base"]))
+register("mould", "mesh", _mesh_from_dict)
+
+
+def mould_from_dict(desc: dict) -> Mould:
+    """Rebuild a mould from :meth:`Mould.to_dict`: the registered mould factory named by
+    its ``kind`` (:mod:`dem.registry`; a user's mould registers ``register("mould", name,
+    factory)``)."""
+    return lookup("mould", desc.get("kind"), "mould kind")(desc)

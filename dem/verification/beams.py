@@ -165,11 +165,18 @@ def case_c(counts=C_COUNTS, dynamic: bool = True, formulations=FORMULATIONS) -> 
 ELASTICA_V, ELASTICA_H = 0.30172, 0.05643  # P L^2 / EI = 1 (Bisshopp and Drucker)
 
 
+#: Tolerance of the large-rotation rows, both formulations. Measured (21 particles, rest at
+#: 1e-8 m/s): co-rotational +0.021 % (deflection) and +0.021 % (shortening), incremental
+#: +0.027 % and -0.023 %; 0.05 % is a margin of 1.9 over the worst. The small-deflection
+#: answer (P L^3 / (3 EI) = L / 3, no shortening) is 10 % and 100 % off and fails.
+LARGE_ROTATION_TOL = {"corotational": 5e-4, "incremental": 5e-4}
+
+
 def large_rotation(n: int = 21, formulations=FORMULATIONS, slenderness: float = 100.0,
                    ) -> list[Row]:
     """Slender cantilever (L / r_b = ``slenderness``) with P L^2/(EI) = 1 against the elastica:
-    tip deflection 0.3017 L and axial shortening 0.0564 L. Tolerance 1 % for the
-    co-rotational scheme; the incremental scheme's error is reported."""
+    tip deflection 0.3017 L and axial shortening 0.0564 L, within
+    :data:`LARGE_ROTATION_TOL` for either formulation."""
     L = 1.0
     rb = L / slenderness
     _, I, _ = section(rb)
@@ -180,7 +187,7 @@ def large_rotation(n: int = 21, formulations=FORMULATIONS, slenderness: float = 
         sim, tip = cantilever(n, form, P=P, length=L, rb=rb, damping=0.3)
         settle(sim, 1e-8, max_steps=3_000_000)
         u = sim.displacements[tip]
-        tol = 0.01 if form == "corotational" else np.inf
+        tol = LARGE_ROTATION_TOL[form]
         rows.append(Row("LR", f"elastica tip deflection / L, {n} particles", f"dynamic {form}",
                         ref.tip_deflection / L, u[1] / L, tol, reference_kind="elastica"))
         rows.append(Row("LR", f"elastica axial shortening / L, {n} particles",

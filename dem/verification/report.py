@@ -38,15 +38,21 @@ class Row:
                 for k, v in d.items()}
 
 
-def format_table(rows: list[Row]) -> str:
-    """Thesis-style table: theory, ours, error, the thesis' DEM error, pass/fail."""
+def format_header() -> str:
+    """The table's header line and rule."""
     head = (f"{'case':<5} {'quantity':<44} {'solver':<22} {'reference':>13} {'ours':>13} "
             f"{'error %':>10} {'thesis %':>9} {'tol %':>8}  ok")
-    lines = [head, "-" * len(head)]
-    for r in rows:
-        th = "" if not np.isfinite(r.thesis_error) else f"{100 * r.thesis_error:9.3f}"
-        lines.append(
-            f"{r.case:<5} {r.quantity[:44]:<44} {r.solver[:22]:<22} {r.reference:13.6g} "
+    return head + "\n" + "-" * len(head)
+
+
+def format_row(r: Row) -> str:
+    """One row of the table."""
+    th = "" if not np.isfinite(r.thesis_error) else f"{100 * r.thesis_error:9.3f}"
+    return (f"{r.case:<5} {r.quantity[:44]:<44} {r.solver[:22]:<22} {r.reference:13.6g} "
             f"{r.ours:13.6g} {100 * r.error:10.2e} {th:>9} {100 * r.tolerance:8.1e}  "
             f"{'yes' if r.passed else 'NO'}")
-    return "\n".join(lines)
+
+
+def format_table(rows: list[Row]) -> str:
+    """Thesis-style table: theory, ours, error, the thesis' DEM error, pass/fail."""
+    return "\n".join([format_header()] + [format_row(r) for r in rows])

@@ -21,6 +21,12 @@ from .report import Row
 N, R, RB, E, NU = 64, 0.051, 0.0005, 2e11, 0.3
 LOADS = (0.2, 0.4, 0.6, 0.8, 1.0)
 THESIS_ERR = {0.2: (0.0002, 0.0042), 1.0: (0.0085, 0.0291)}  # (D_h, D_v), first and last
+#: Tolerance of every row, both formulations. Measured at W = 0.2-1.0 N and 0.001 N: static
+#: -0.169 % (D_h) and -0.165 % (D_v) against Roark, the polygon of 64 straight bonds;
+#: dynamic against the elastica -0.184 to -0.187 % (D_h) and -0.152 to -0.163 % (D_v) for
+#: both formulations. 0.3 % is a margin of 1.6 over the worst; Roark's linear answer misses
+#: the elastica by 1.0 % (D_h) and 3.0 % (D_v) at 1 N and fails.
+RING_TOL = 3e-3
 
 
 def roark(W: float) -> tuple[float, float]:
@@ -64,9 +70,9 @@ def case_f(loads=LOADS, dynamic: bool = True, formulations=FORMULATIONS,
         th = THESIS_ERR.get(W, (np.nan, np.nan))
         sim, ids = pinched(W)
         h, v = diameters(sim.solve_static().displacement, ids)
-        rows.append(Row("F", f"D_h, W = {W:g} N", "static (linear)", dh, h, 5e-3, th[0],
+        rows.append(Row("F", f"D_h, W = {W:g} N", "static (linear)", dh, h, RING_TOL, th[0],
                         reference_kind="Roark (thin ring)", unit="m"))
-        rows.append(Row("F", f"D_v, W = {W:g} N", "static (linear)", dv, v, 5e-3, th[1],
+        rows.append(Row("F", f"D_v, W = {W:g} N", "static (linear)", dv, v, RING_TOL, th[1],
                         reference_kind="Roark (thin ring)", unit="m"))
         if not dynamic:
             continue
@@ -75,10 +81,10 @@ def case_f(loads=LOADS, dynamic: bool = True, formulations=FORMULATIONS,
             sim, ids = pinched(W, form)
             settle(sim, 1e-8)
             h, v = diameters(sim.displacements, ids)
-            tol = 5e-3 if form == "corotational" else np.inf
-            rows.append(Row("F", f"D_h, W = {W:g} N", f"dynamic {form}", eh, h, tol, th[0],
-                            reference_kind="elastica (non-linear)", unit="m"))
-            rows.append(Row("F", f"D_v, W = {W:g} N", f"dynamic {form}", ev, v, tol, th[1],
+            rows.append(Row("F", f"D_h, W = {W:g} N", f"dynamic {form}", eh, h, RING_TOL,
+                            th[0], reference_kind="elastica (non-linear)", unit="m"))
+            rows.append(Row("F", f"D_v, W = {W:g} N", f"dynamic {form}", ev, v, RING_TOL,
+                            th[1],
                             reference_kind="elastica (non-linear)", unit="m"))
     if dynamic and small_load:
         dh, dv = roark(small_load)
@@ -87,7 +93,7 @@ def case_f(loads=LOADS, dynamic: bool = True, formulations=FORMULATIONS,
             settle(sim, 1e-11)
             h, v = diameters(sim.displacements, ids)
             rows.append(Row("F", f"D_h, W = {small_load:g} N", f"dynamic {form}", dh, h,
-                            5e-3, reference_kind="Roark (thin ring)", unit="m"))
+                            RING_TOL, reference_kind="Roark (thin ring)", unit="m"))
             rows.append(Row("F", f"D_v, W = {small_load:g} N", f"dynamic {form}", dv, v,
-                            5e-3, reference_kind="Roark (thin ring)", unit="m"))
+                            RING_TOL, reference_kind="Roark (thin ring)", unit="m"))
     return rows

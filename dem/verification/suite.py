@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 
-from . import beams, case_a, plate, portal, ring
+from . import beams, case_a, plate, plates, portal, ring
 from .invariance import sweep_through_vertical
 from .report import Row
 
@@ -40,6 +41,7 @@ def cases(full: bool = False) -> dict[str, Callable[[], list[Row]]]:
             "C": beams.case_c,
             "D": portal.case_d,
             "E": lambda: plate.case_e(dynamic_grids=plate.GRIDS[:4]),
+            "E2": lambda: plates.case_e2(dynamic=True),
             "F": ring.case_f,
             "LR": beams.large_rotation,
             "INV": invariance_rows,
@@ -50,16 +52,24 @@ def cases(full: bool = False) -> dict[str, Callable[[], list[Row]]]:
         "C": lambda: beams.case_c(),
         "D": lambda: portal.case_d(),
         "E": lambda: plate.case_e(dynamic_grids=(4, 8), linear_check_grids=(4,)),
+        "E2": plates.case_e2,
         "F": lambda: ring.case_f(loads=(0.2, 1.0)),
         "LR": beams.large_rotation,
         "INV": invariance_rows,
     }
 
 
-def run(selected=None, full: bool = False) -> list[Row]:
+def run(selected=None, full: bool = False,
+        on_case: Callable[[str, list[Row], float], None] | None = None) -> list[Row]:
+    """Rows of the ``selected`` cases (all by default); ``on_case(name, rows, seconds)`` is
+    called as each case finishes."""
     rows: list[Row] = []
     for name, fn in cases(full).items():
         if selected and name not in selected:
             continue
-        rows += fn()
+        t0 = time.perf_counter()
+        case_rows = fn()
+        if on_case is not None:
+            on_case(name, case_rows, time.perf_counter() - t0)
+        rows += case_rows
     return rows

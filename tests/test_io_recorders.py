@@ -56,7 +56,8 @@ def test_rerun_recording_has_entities_and_time_points(tmp_path):
     assert "LineStrips3D:strips" in idx["/world/bonds"]["columns"]
     # cracks appear at the frames where bonds were first seen broken
     first_break = int(sim.bond_laws[0].break_step[~sim.bond_intact].min())
-    crack_steps = idx["/world/cracks"]["steps"]
+    crack_steps = set().union(*(e["steps"] for name, e in idx.items()
+                                if name.startswith("/world/cracks/")))
     assert min(crack_steps) == -(-first_break // 500) * 500
     assert "time" in idx["/world/particles"]["columns"]
     assert "/events" in idx
@@ -129,17 +130,21 @@ def test_schedule_validation():
         RerunRecorder("x.rrd", colour_by="colour")
 
 
-def test_progress_quiet_off_terminal_and_informative_when_forced():
+def test_progress_lines_in_a_log_quiet_when_asked_and_informative_when_forced():
     quiet = io.StringIO()
+    log = io.StringIO()  # not a terminal: a line every log_every seconds
     loud = io.StringIO()
     sim = cantilever(breakable=False)
-    sim.add_recorder(Progress(1000, stream=quiet, every=100))
+    sim.add_recorder(Progress(1000, stream=quiet, every=100, log_every=0))
+    sim.add_recorder(Progress(1000, stream=log, every=100, log_every=1e9))
     p = sim.add_recorder(Progress(1000, stream=loud, every=250, refresh=0.0, force=True,
                                   figures={"tip uy": lambda s: s.displacements[-1, 1]}))
     sim.run(1000)
     p.close()
     assert quiet.getvalue() == ""
-    lines = loud.getvalue().splitlines()
+    logged = [ln for ln in log.getvalue().splitlines() if "numba kernels" not in ln]
+    assert len(logged) == 2 and "step 0/1000" in logged[0] and "step 1000/1000" in logged[1]
+    lines = [ln for ln in loud.getvalue().splitlines() if "numba kernels" not in ln]
     assert len(lines) == 5 and "100.0%" in lines[-1] and "step 1000/1000" in lines[-1]
     assert "steps/s" in lines[-1] and "left" in lines[-1] and "broken 0" in lines[-1]
     assert "tip uy" in lines[-1]

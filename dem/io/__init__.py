@@ -7,6 +7,7 @@ Recorders are attached with ``sim.add_recorder(...)`` and write on a schedule::
     sim.add_recorder(dem.io.CsvRecorder("series.csv", every=20))
     sim.add_recorder(dem.io.VtkRecorder("vtk", interval=1e-4))
     sim.add_recorder(dem.io.CheckpointRecorder("checkpoints", every=10_000))
+    sim.add_recorder(dem.io.RerunRecorder("crack.rrd", events=dem.io.Events(broken=0.005)))
 
 Heavy libraries (rerun, meshio, matplotlib, h5py) are imported only when used.
 """
@@ -14,6 +15,7 @@ Heavy libraries (rerun, meshio, matplotlib, h5py) are imported only when used.
 from .base import Recorder, Schedule
 from .checkpoint import CheckpointRecorder, resume_from_checkpoint
 from .csv_recorder import CsvRecorder, read_csv
+from .events import Events
 from .progress import Progress
 from .rerun_recorder import RerunRecorder
 from .snapshot import (
@@ -29,6 +31,7 @@ from .vtk import VtkRecorder, read_pvd
 __all__ = [
     "CheckpointRecorder",
     "CsvRecorder",
+    "Events",
     "Progress",
     "Recorder",
     "RerunRecorder",

@@ -21,6 +21,7 @@ from ..validation import check_range
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..simulation import Simulation
+    from .events import Events
 
 
 class Schedule:
@@ -74,14 +75,20 @@ class Recorder(ABC):
         Record whenever the simulated time crosses a multiple of ``interval`` (s).
     initial
         Also record the state when the first run starts (step 0 for a new simulation).
+    events
+        Record on events instead (:class:`~dem.io.events.Events`: bonds breaking, a
+        scalar moving, its peak); :meth:`finish` adds the last step.
     """
 
     #: default step period when neither ``every`` nor ``interval`` is given
     default_every: int = 100
 
     def __init__(self, *, every: int | None = None, interval: float | None = None,
-                 initial: bool = True):
-        self.schedule = Schedule(every, interval, self.default_every)
+                 initial: bool = True, events: Events | None = None):
+        if events is not None and (every is not None or interval is not None):
+            raise InputError("give events or every/interval, not both")
+        self.schedule = events if events is not None else Schedule(every, interval,
+                                                                    self.default_every)
         self.initial = initial
         self.sim: Simulation | None = None
         self.frames = 0  # frames written by this object
@@ -103,7 +110,12 @@ class Recorder(ABC):
         return self
 
     def _tick(self, sim: Simulation) -> None:
-        if not self.closed and self.schedule.due(sim):
+        if self.closed:
+            return
+        tick = getattr(self.schedule, "tick", None)
+        if tick is not None:  # an event schedule (dem.io.events.Events) decides itself
+            tick(self, sim)
+        elif self.schedule.due(sim):
             self.write(sim)
 
     def begin(self, sim: Simulation) -> None:
@@ -137,6 +149,37 @@ class Recorder(ABC):
 
     def flush(self) -> None:  # noqa: B027 (optional hook)
         """Push buffered output to its destination."""
+        written = getattr(self.schedule, "written", None)
+        if written is not None:  # an event schedule measures its next events from here
+            written(sim)
+
+    def capture(self, sim: Simulation, key: bool = False) -> object | None:
+        """The data of one frame of ``sim``, to be written later by :meth:`write_frame`
+        (an event schedule holds the frame at a peak until it is past); ``None`` when
+        this recorder cannot hold frames back (the frame after the peak is written).
+        ``key``: a first, peak or last frame, which a recorder that thins its output
+        writes in full."""
+        return None
+
+    def write_frame(self, frame: object, step: int) -> None:
+        """Write a frame captured by :meth:`capture` at ``step``."""
+        t0 = _time.perf_counter()
+        self.record_frame(frame)
+        self.seconds += _time.perf_counter() - t0
+        self.frames += 1
+
+    def record_frame(self, frame: object) -> None:
+        """Write a captured frame (recorders whose :meth:`capture` returns one)."""
+        raise NotImplementedError(f"{type(self).__name__} cannot write captured frames")
+
+    def finish(self, sim: Simulation) -> None:
+        """The run is over: write any frame an event schedule holds back, then the last
+        step (if not written yet)."""
+        release = getattr(self.schedule, "release", None)
+        if release is not None and not self.closed:
+            release(self)
+            self.schedule.pending = "last step"
+        self.write(sim)
 
     def close(self) -> None:
         """Flush and release files; further frames are ignored."""

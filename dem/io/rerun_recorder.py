@@ -26,10 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..validation import check_range
 from .base import Recorder
-from .colours import INTACT_COLOUR, MODE_COLOURS, RunningRange, colourise
+from .colours import INTACT_COLOUR, MODE_COLOURS, RunningRange, colourise, lut
 from .fields import (
-    bond_stress_magnitude,
+    bond_stresses,
     bond_utilisation,
     displacement_magnitude,
     headline,
@@ -40,7 +41,37 @@ from .fields import (
 
 PARTICLE_COLOURS = ("displacement", "speed", "damage", "none")
 BOND_COLOURS = ("utilisation", "stress", "intact", "none")
+#: the per-bond stress components logged beside the bond lines (Pa)
+STRESS_MODES = ("tension", "compression", "shear")
 _MODE_NAMES = ("compression", "tension", "shear")
+_MODE_COLOUR_NAMES = ("blue", "red", "orange")
+
+
+def bond_values(laws) -> tuple[np.ndarray, np.ndarray]:
+    """Utilisation (0-1; for unbreakable bonds the stress over the largest stress) and
+    the peak tensile, compressive and shear stress (Pa, (n, 3)) of every bond of
+    ``laws``, concatenated; zeros where a law reports no stresses. A law reporting a
+    normal (tension positive) and a shear stress gives tension and compression from the
+    sign of the normal one."""
+    utils, stresses = [], []
+    for law in laws:
+        s = bond_stresses(law)
+        n = law.n_bonds
+        if s is None:
+            s3 = np.zeros((n, 3))
+        elif s.shape[1] == 2:
+            s3 = np.column_stack([np.maximum(s[:, 0], 0.0), np.maximum(-s[:, 0], 0.0), s[:, 1]])
+        else:
+            s3 = s
+        u = bond_utilisation(law)
+        if u is None:
+            m = float(np.max(s3)) if s3.size else 0.0
+            u = s3.max(axis=1) / m if m > 0 else np.zeros(n)
+        utils.append(u)
+        stresses.append(s3)
+    if not utils:
+        return np.zeros(0), np.zeros((0, 3))
+    return np.concatenate(utils), np.concatenate(stresses)
 
 
 class RerunRecorder(Recorder):
@@ -64,8 +95,14 @@ class RerunRecorder(Recorder):
         (Pa), ``"intact"`` (one colour) or ``"none"`` (no bond lines).
     series
         Extra scalar series ``name -> func(sim) -> float`` (stress, strain...).
-    every, interval, initial
-        Schedule, see :class:`~dem.io.base.Recorder` (default every 100 steps).
+    every, interval, initial, events
+        Schedule, see :class:`~dem.io.base.Recorder` (default every 100 steps);
+        ``events`` (:class:`~dem.io.events.Events`) records when bonds break or a series
+        moves, and at its peak.
+    bonds_every
+        Log the bond lines and their values at most every ``bonds_every`` steps (and at
+        the first, peak and last frame); ``None``: every frame. Bonds are most of a
+        frame's size; particles, damage and cracks are in every frame.
     application_id, recording_id
         Rerun identifiers; files with the same recording id merge in the viewer.
     """
@@ -75,8 +112,14 @@ class RerunRecorder(Recorder):
                  colour_range: tuple[float, float] | None = None, bonds: str = "utilisation",
                  series: Mapping[str, Callable[..., float]] | None = None,
                  every: int | None = None, interval: float | None = None, initial: bool = True,
+                 events=None, bonds_every: int | None = None,
                  application_id: str = "dem", recording_id: str | None = None):
-        super().__init__(every=every, interval=interval, initial=initial)
+        super().__init__(every=every, interval=interval, initial=initial, events=events)
+        if bonds_every is not None:
+            check_range("bonds_every", bonds_every, 1, None)
+        self.bonds_every = None if bonds_every is None else int(bonds_every)
+        self._bond_step = -1  # step of the last frame with bond lines
+        self._key_next = False
         if colour_by not in PARTICLE_COLOURS:
             raise InputError(f"colour_by = {colour_by!r} is not one of {PARTICLE_COLOURS}")
         if bonds not in BOND_COLOURS:
@@ -99,6 +142,8 @@ class RerunRecorder(Recorder):
         self._memory = None
         self._crack_pos: np.ndarray | None = None
         self._broken_seen: np.ndarray | None = None
+        self._rb: np.ndarray | None = None
+        self._pending_header: str | None = None
         self._wall_cache: dict[str, np.ndarray] = {}
         self._last_pos: np.ndarray | None = None
 
@@ -123,26 +168,32 @@ class RerunRecorder(Recorder):
         self._log_static(sim)
 
     def blueprint(self):
-        """The default viewer layout: the specimen in 3D beside the time series."""
+        """The default viewer layout: the specimen in 3D beside the colour legend, the
+        time series and the event log."""
         import rerun.blueprint as rrb
 
         plots = [rrb.TimeSeriesView(origin="/series/broken_bonds", name="Broken bonds"),
+                 rrb.TimeSeriesView(origin="/series/damage", name="Damage 1 - B/B0"),
+                 rrb.TimeSeriesView(origin="/series/utilisation",
+                                    name="Bond utilisation (stress / strength)"),
                  rrb.TimeSeriesView(origin="/series/energy", name="Kinetic energy (J)")]
         plots += [rrb.TimeSeriesView(origin=f"/series/{name}", name=name)
                   for name in self.series]
         plots.append(rrb.TextLogView(origin="/events", name="Events"))
+        side = rrb.Vertical(rrb.TextDocumentView(origin="/legend", name="Colour legend"),
+                            rrb.Spatial2DView(origin="/legend", name="Colour scales"),
+                            row_shares=[3, 1])
         return rrb.Blueprint(
-            rrb.Horizontal(rrb.Spatial3DView(origin="/world", name="Specimen"),
+            rrb.Horizontal(rrb.Vertical(rrb.Spatial3DView(origin="/world", name="Specimen"),
+                                        side, row_shares=[3, 1]),
                            rrb.Vertical(*plots), column_shares=[3, 2]),
             rrb.TimePanel(state="expanded"), collapse_panels=False)
 
-    def _log_header(self, sim) -> None:
-        import rerun as rr
-
+    @staticmethod
+    def _header(sim) -> str:
         nb = sum(law.n_bonds for law in sim.bond_laws)
-        self.stream.log("events", rr.TextLog(
-            f"{sim.state.n} particles, {nb} bonds, dt = {sim.dt:.3e} s; "
-            f"stages: {', '.join(sim.describe())}", level="INFO"))
+        return (f"{sim.state.n} particles, {nb} bonds, dt = {sim.dt:.3e} s; "
+                f"stages: {', '.join(sim.describe())}")
 
     def _log_static(self, sim) -> None:
         import rerun as rr
@@ -153,61 +204,123 @@ class RerunRecorder(Recorder):
             np.float32)), static=True)
         rec.log("series/broken_bonds", rr.SeriesLines(
             names=list(_MODE_NAMES), colors=MODE_COLOURS[1:4]), static=True)
+        rec.log("series/damage", rr.SeriesLines(names=["mean", "largest"]), static=True)
+        rec.log("series/utilisation", rr.SeriesLines(names=["mean", "largest"]), static=True)
+        rec.log("series/bond_stress_MPa", rr.SeriesLines(
+            names=[f"largest {m}" for m in STRESS_MODES]), static=True)
         rec.log("series/energy", rr.SeriesLines(names=["kinetic"]), static=True)
         rec.log("series/max_speed", rr.SeriesLines(names=["fastest particle (m/s)"]),
                 static=True)
+        for name, cmap in (("particles", self._particle_cmap()), ("bonds", "turbo")):
+            if cmap is not None:
+                strip = np.repeat(lut(cmap)[None, :, :], 12, axis=0)
+                rec.log(f"legend/{name}", rr.Image(strip), static=True)
+
+    def _particle_cmap(self) -> str | None:
+        return {"damage": "magma_r", "none": None}.get(self.colour_by, "viridis")
+
+    def legend(self, frame: dict) -> str:
+        """The colour legend (markdown) of a frame: what each colour scale means."""
+        lines = ["**Colours** (scales below, low on the left)", ""]
+        if self.colour_by != "none":
+            unit = {"displacement": "m", "speed": "m/s", "damage": "0-1, 1 - B/B0"}
+            lo, hi = frame["particle_range"]
+            cmap = self._particle_cmap()
+            lines.append(f"- particles: {self.colour_by} ({unit[self.colour_by]}) from "
+                         f"{lo:.3g} to {hi:.3g}, {cmap} scale (top strip)")
+        if self.bond_colour in ("utilisation", "stress"):
+            lo, hi = self.bond_range.fixed or (self.bond_range.low, self.bond_range.high)
+            what = ("utilisation, largest stress / strength (0-1)"
+                    if self.bond_colour == "utilisation" else "largest bond stress (Pa)")
+            lines.append(f"- bonds: {what} from {lo:.3g} to {hi:.3g}, turbo scale (bottom)")
+        lines.append("- cracks (broken bonds, /world/cracks/<mode>): "
+                     + ", ".join(f"{m} {c}" for m, c in zip(_MODE_NAMES, _MODE_COLOUR_NAMES))
+                     + "; each point carries break_step")
+        return "\n".join(lines)
 
     # ------------------------------------------------------------------ frames
     def record(self, sim) -> None:
+        self.record_frame(self.capture(sim))
+
+    def capture(self, sim, key: bool = False) -> dict:
+        """Everything one frame logs, as arrays copied from ``sim`` now (a held peak frame
+        is written later by :meth:`record_frame`). A ``key`` frame (first, peak, last)
+        always carries the bond lines."""
+        key = key or self._key_next or self._bond_step < 0
+        self._key_next = False
+        if self.stream is None:
+            self._open(sim)
+            self._pending_header = self._header(sim)
+        st = sim.state
+        with np.errstate(over="ignore", invalid="ignore"):  # a run blowing up still records
+            frame = {"step": int(sim.step_count), "time": float(sim.time),
+                     "pos": st.pos.astype(np.float32), "n": st.n,
+                     "speed": speed(sim).astype(np.float32),
+                     "displacement": displacement_magnitude(sim).astype(np.float32)}
+            i, j, intact = self._bond_ends(sim)
+            frame["damage"] = particle_damage(st.n, i, j, intact).astype(np.float32)
+            frame["particle_colours"] = self._particle_colours(frame)
+            if sim.bond_laws:
+                full = key or self.bonds_every is None or (
+                    frame["step"] - self._bond_step >= self.bonds_every)
+                frame.update(self._bond_frame(sim, frame["pos"], i, j, intact, full))
+        frame["walls"] = [(name, verts.astype(np.float32), faces)
+                          for name, verts, faces in walls(sim)]
+        frame["headline"] = headline(sim)
+        frame["series"] = {name: float(fn(sim)) for name, fn in self.series.items()}
+        frame["min_radius"] = float(st.radius.min()) if st.n else 0.0
+        self._last_pos = st.pos.copy()
+        return frame
+
+    def record_frame(self, frame: dict) -> None:
+        """Log a frame made by :meth:`capture`."""
         import rerun as rr
 
-        opened = self.stream is None
-        if opened:
-            self._open(sim)
         rec = self.stream
-        st = sim.state
-        rec.set_time("step", sequence=int(sim.step_count))
-        rec.set_time("time", duration=float(sim.time))
-        if opened:
-            self._log_header(sim)
-        with np.errstate(over="ignore", invalid="ignore"):  # a run blowing up still records
-            pos = st.pos.astype(np.float32)
-            cols = self._particle_colours(sim)
-        if cols is None:
-            rec.log("world/particles", rr.Points3D.from_fields(positions=pos))
-        else:
-            rec.log("world/particles", rr.Points3D.from_fields(positions=pos, colors=cols))
-        self._last_pos = st.pos.copy()
-        if sim.bond_laws:
-            with np.errstate(over="ignore", invalid="ignore"):
-                self._log_bonds(sim, pos)
-        for name, verts, faces in walls(sim):
+        rec.set_time("step", sequence=frame["step"])
+        rec.set_time("time", duration=frame["time"])
+        if self._pending_header:
+            rec.log("events", rr.TextLog(self._pending_header, level="INFO"))
+            self._pending_header = None
+        pos = frame["pos"]
+        cols = frame["particle_colours"]
+        rec.log("world/particles", rr.Points3D.from_fields(
+            positions=pos, **({} if cols is None else {"colors": cols})))
+        rec.log("world/particles", rr.AnyValues(
+            damage=frame["damage"], speed=frame["speed"], displacement=frame["displacement"]))
+        if "intact" in frame:
+            if "live" in frame:
+                self._log_bonds(frame)
+                self._bond_step = frame["step"]
+            self._log_cracks(frame)
+        for name, verts, faces in frame["walls"]:
             old = self._wall_cache.get(name)
             if old is None or old.shape != verts.shape or not np.array_equal(old, verts):
                 rec.log(f"world/walls/{name}", rr.Mesh3D(
-                    vertex_positions=verts.astype(np.float32), triangle_indices=faces,
+                    vertex_positions=verts, triangle_indices=faces,
                     albedo_factor=[170, 170, 190, 120]))
                 self._wall_cache[name] = verts.copy()
-        head = headline(sim)
+        head = frame["headline"]
         rec.log("series/energy", rr.Scalars(head["kinetic_energy"]))
         rec.log("series/max_speed", rr.Scalars(head["max_speed"]))
         rec.log("series/broken_bonds", rr.Scalars(
             [head[f"broken_{m}"] for m in _MODE_NAMES]))
-        for name, fn in self.series.items():
-            rec.log(f"series/{name}", rr.Scalars(float(fn(sim))))
+        d = frame["damage"]
+        rec.log("series/damage", rr.Scalars([float(d.mean()) if d.size else 0.0,
+                                             float(d.max()) if d.size else 0.0]))
+        for name, value in frame["series"].items():
+            rec.log(f"series/{name}", rr.Scalars(value))
+        rec.log("legend", rr.TextDocument(self.legend(frame), media_type="text/markdown"))
 
-    def _particle_colours(self, sim) -> np.ndarray | None:
+    def _particle_colours(self, frame: dict) -> np.ndarray | None:
         if self.colour_by == "none":
             return None
-        if self.colour_by == "displacement":
-            v = displacement_magnitude(sim)
-        elif self.colour_by == "speed":
-            v = speed(sim)
-        else:
-            i, j, intact = self._bond_ends(sim)
-            v = particle_damage(sim.state.n, i, j, intact)
-            return colourise(v, 0.0, 1.0, "magma_r")
+        if self.colour_by == "damage":
+            frame["particle_range"] = (0.0, 1.0)
+            return colourise(frame["damage"], 0.0, 1.0, "magma_r")
+        v = frame[self.colour_by]
         lo, hi = self.range.update(v)
+        frame["particle_range"] = (lo, hi)
         return colourise(v, lo, hi)
 
     def _bond_ends(self, sim) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -218,53 +331,99 @@ class RerunRecorder(Recorder):
         intact = np.concatenate([law.intact for law in laws]) if laws else np.zeros(0, bool)
         return self._bi, self._bj, intact
 
-    def _log_bonds(self, sim, pos: np.ndarray) -> None:
-        import rerun as rr
-
-        rec = self.stream
+    def _bond_frame(self, sim, pos: np.ndarray, i, j, intact, full: bool) -> dict:
+        """Bond part of a frame: the state (intact, mode) of every bond and, in a ``full``
+        frame, the intact bonds with their colours and values."""
         laws = sim.bond_laws
-        i, j, intact = self._bond_ends(sim)
+        out = {"intact": intact.copy(),
+               "mode": np.concatenate([law.mode for law in laws]).astype(np.intp),
+               "break_step": np.concatenate([law.break_step for law in laws])}
+        if self._rb is None or self._rb.size != intact.size:
+            self._rb = np.concatenate([getattr(law, "rb", np.full(law.n_bonds, np.nan))
+                                       for law in laws]).astype(np.float32)
+        if not full:
+            return out
+        live = np.flatnonzero(intact)
+        util, stress = bond_values(laws)
+        out.update(live=live, utilisation=util[live].astype(np.float32),
+                   stress=stress[live].astype(np.float32))
         if self.bond_colour != "none":
-            live = np.flatnonzero(intact)
-            cols = self._bond_colours(laws, live)
-            rec.log("world/bonds", rr.LineStrips3D.from_fields(
-                strips=segments_array(pos[i[live]], pos[j[live]]), colors=cols))
-        # cracks: where each bond was first seen broken
+            out["strips"] = segments_array(pos[i[live]], pos[j[live]])
+            out["bond_colours"] = self._bond_colours(live, out)
+        return out
+
+    def _new_cracks(self, frame: dict) -> np.ndarray:
+        """Bonds first seen broken in this frame (frames are written in step order)."""
+        intact = frame["intact"]
         if self._broken_seen is None or self._broken_seen.size != intact.size:
             self._broken_seen = np.zeros(intact.size, bool)
             self._crack_pos = np.zeros((intact.size, 3), np.float32)
-            self._rb = np.concatenate([getattr(law, "rb", np.full(law.n_bonds, np.nan))
-                                       for law in laws]).astype(np.float32)
         new = ~intact & ~self._broken_seen
         if new.any():
-            self._crack_pos[new] = 0.5 * (pos[i[new]] + pos[j[new]])
+            pos = frame["pos"]
+            self._crack_pos[new] = 0.5 * (pos[self._bi[new]] + pos[self._bj[new]])
             self._broken_seen |= new
-            modes = np.concatenate([law.mode for law in laws]).astype(np.intp)
-            gone = np.flatnonzero(self._broken_seen)
-            radii = self._rb[gone]
-            radii = np.where(np.isfinite(radii), radii, 0.5 * sim.state.radius.min())
-            rec.log("world/cracks", rr.Points3D(self._crack_pos[gone], radii=radii,
-                                                colors=MODE_COLOURS[np.clip(modes[gone], 0, 4)]))
-            counts = np.bincount(modes[new], minlength=5)
-            parts = ", ".join(f"{counts[k]} {n}" for k, n in enumerate(_MODE_NAMES, 1)
-                              if counts[k])
-            rec.log("events", rr.TextLog(f"{int(new.sum())} bonds broke ({parts}); "
-                                         f"{gone.size} broken in all", level="INFO"))
+        return new
 
-    def _bond_colours(self, laws, live: np.ndarray) -> np.ndarray:
+    def _log_bonds(self, frame: dict) -> None:
+        import rerun as rr
+
+        rec = self.stream
+        live = frame["live"]
+        if "strips" in frame:
+            rec.log("world/bonds", rr.LineStrips3D.from_fields(
+                strips=frame["strips"], colors=frame["bond_colours"]))
+        s = frame["stress"]
+        rec.log("world/bonds", rr.AnyValues(
+            bond=live.astype(np.int32), utilisation=frame["utilisation"],
+            **{f"stress_{m}_Pa": s[:, k] for k, m in enumerate(STRESS_MODES)}))
+        u = frame["utilisation"]
+        rec.log("series/utilisation", rr.Scalars(
+            [float(np.nanmean(u)) if u.size else 0.0, float(np.nanmax(u)) if u.size else 0.0]))
+        rec.log("series/bond_stress_MPa", rr.Scalars(
+            [float(np.nanmax(s[:, k])) / 1e6 if s.size else 0.0
+             for k in range(len(STRESS_MODES))]))
+
+    def _log_cracks(self, frame: dict) -> None:
+        import rerun as rr
+
+        rec = self.stream
+        new = self._new_cracks(frame)
+        if not new.any():
+            return
+        # cracks: the bonds broken since the last frame, at their midpoints then, as one
+        # entity per failure mode and frame, world/cracks/<mode>/step<step>: each is
+        # logged once and stays in view from then on, and a mode or a range of frames
+        # can be hidden in the viewer's entity tree
+        ids = np.flatnonzero(new)
+        modes = frame["mode"][ids]
+        radii = self._rb[ids]
+        radii = np.where(np.isfinite(radii), radii, 0.5 * frame["min_radius"])
+        seen = np.full(ids.size, frame["step"], np.int64)
+        broke = frame["break_step"][ids]
+        for k, name in enumerate(_MODE_NAMES + ("other",), start=1):
+            sel = modes == k
+            if sel.any():
+                path = f"world/cracks/{name}/step{frame['step']:09d}"
+                rec.log(path, rr.Points3D(self._crack_pos[ids[sel]], radii=radii[sel],
+                                          colors=MODE_COLOURS[k]))
+                rec.log(path, rr.AnyValues(bond=ids[sel].astype(np.int32),
+                                           break_step=np.where(broke[sel] >= 0, broke[sel],
+                                                               seen[sel])))
+        counts = np.bincount(modes, minlength=5)
+        parts = ", ".join(f"{counts[k]} {n}" for k, n in enumerate(_MODE_NAMES, 1)
+                          if counts[k])
+        rec.log("events", rr.TextLog(f"{ids.size} bonds broke ({parts}); "
+                                     f"{int(self._broken_seen.sum())} broken in all",
+                                     level="INFO"))
+
+    def _bond_colours(self, live: np.ndarray, frame: dict):
         if self.bond_colour == "intact":
             return INTACT_COLOUR
-        fn = bond_utilisation if self.bond_colour == "utilisation" else bond_stress_magnitude
-        parts = []
-        for law in laws:
-            v = fn(law)
-            if v is None and self.bond_colour == "utilisation":
-                v = bond_stress_magnitude(law)
-                if v is not None:  # unbreakable bonds: stress relative to the largest
-                    m = float(np.max(v)) if v.size else 0.0
-                    v = v / m if m > 0 else v
-            parts.append(np.zeros(law.n_bonds) if v is None else v)
-        v = np.concatenate(parts)[live]
+        if self.bond_colour == "utilisation":
+            v = frame["utilisation"]
+        else:
+            v = frame["stress"].max(axis=1) if frame["stress"].size else np.zeros(0)
         lo, hi = self.bond_range.update(v)
         return colourise(v, lo, hi, "turbo")
 
@@ -281,6 +440,11 @@ class RerunRecorder(Recorder):
             except Exception:  # noqa: BLE001 - an unreadable file just gets a new id
                 pass
             self.path = self.path.with_name(f"{self.path.stem}.from{int(step):010d}.rrd")
+
+    def finish(self, sim) -> None:
+        """The run is over: the held peak frame, then the last step as a key frame."""
+        self._key_next = True
+        super().finish(sim)
 
     def note(self, text: str, level: str = "INFO") -> None:
         """Add a line to the ``events`` log at the current time."""

@@ -141,14 +141,6 @@ class Recorder(ABC):
         self.seconds += _time.perf_counter() - t0
         self.frames += 1
         self.last_step = sim.step_count
-
-    # ------------------------------------------------------------------ subclass API
-    @abstractmethod
-    def record(self, sim: Simulation) -> None:
-        """Write one frame of ``sim``."""
-
-    def flush(self) -> None:  # noqa: B027 (optional hook)
-        """Push buffered output to its destination."""
         written = getattr(self.schedule, "written", None)
         if written is not None:  # an event schedule measures its next events from here
             written(sim)
@@ -180,6 +172,14 @@ class Recorder(ABC):
             release(self)
             self.schedule.pending = "last step"
         self.write(sim)
+
+    # ------------------------------------------------------------------ subclass API
+    @abstractmethod
+    def record(self, sim: Simulation) -> None:
+        """Write one frame of ``sim``."""
+
+    def flush(self) -> None:  # noqa: B027 (optional hook)
+        """Push buffered output to its destination."""
 
     def close(self) -> None:
         """Flush and release files; further frames are ignored."""

@@ -26,3 +26,22 @@ class NotStaticError(DemError, RuntimeError):
 
 class SingularStructureError(DemError, RuntimeError):
     """The static solver met a mechanism: some degrees of freedom have no stiffness."""
+
+
+class DamagedFileError(InputError):
+    """A file the framework wrote (snapshot, checkpoint) is truncated or damaged: its
+    checksum or structure does not verify. Names the file and what is wrong with it."""
+
+
+class OutputWriteError(DemError, OSError):
+    """Writing an output file failed (disk full, read-only, I/O error): names the file and
+    the errno. The run stops; what was written before is kept."""
+
+    def __init__(self, path, error: OSError):
+        self.path = str(path)
+        self.cause = error
+        super().__init__(error.errno, f"writing {self.path} failed: [Errno {error.errno}] "
+                         f"{error.strerror or error}")
+
+    def __str__(self) -> str:
+        return self.args[1]

@@ -16,7 +16,7 @@ import time as _time
 from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING
 
-from ..errors import InputError
+from ..errors import InputError, OutputWriteError
 from ..validation import check_range
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -95,6 +95,7 @@ class Recorder(ABC):
         self.last_step = -1  # step of the last frame written (or resumed from)
         self.seconds = 0.0  # wall time spent writing frames (s)
         self.closed = False
+        self.failed = False  # a write of this recorder raised (disk full...)
         self._started = False
 
     # ------------------------------------------------------------------ wiring
@@ -137,7 +138,14 @@ class Recorder(ABC):
         if self.closed or sim.step_count == self.last_step:
             return
         t0 = _time.perf_counter()
-        self.record(sim)
+        try:
+            self.record(sim)
+        except OSError as exc:  # disk full, read-only, I/O error: stop, naming the file
+            self.failed = True
+            if isinstance(exc, OutputWriteError):
+                raise
+            target = getattr(self, "path", None) or getattr(self, "directory", None)
+            raise OutputWriteError(target or exc.filename, exc) from exc
         self.seconds += _time.perf_counter() - t0
         self.frames += 1
         self.last_step = sim.step_count

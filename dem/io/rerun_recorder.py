@@ -18,14 +18,17 @@ ready to read: ``rerun run.rrd``.
 
 from __future__ import annotations
 
+import errno
 import os
+import shutil
+import threading
 import uuid
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, OutputWriteError
 from ..validation import check_range
 from .base import Recorder
 from .colours import INTACT_COLOUR, MODE_COLOURS, RunningRange, colourise, lut
@@ -106,6 +109,9 @@ class RerunRecorder(Recorder):
     application_id, recording_id
         Rerun identifiers; files with the same recording id merge in the viewer.
     """
+
+    #: longest wait (s) for the sink to write out what was logged, at a flush or close
+    flush_timeout: float = 20.0
 
     def __init__(self, path: str | os.PathLike | None = None, *, spawn: bool = False,
                  memory: bool = False, colour_by: str = "displacement",
@@ -471,14 +477,53 @@ class RerunRecorder(Recorder):
         self.flush()
 
     def flush(self) -> None:
+        """Wait (at most ``flush_timeout`` s) for the sink to write what was logged. A
+        sink that failed (disk full) or does not finish in time raises
+        :class:`~dem.errors.OutputWriteError` instead of hanging the run; the stream is
+        then abandoned (see :func:`_abandon`)."""
         if self.stream is not None:
-            self.stream.flush()
+            try:
+                self.stream.flush(timeout_sec=self.flush_timeout)
+            except RuntimeError as exc:  # rerun's file writer stopped (ENOSPC, EIO...)
+                self.failed = True
+                _abandon(self.stream)
+                raise OutputWriteError(self.path, _sink_error(self.path, exc)) from exc
 
     def close(self) -> None:
         if not self.closed:
-            super().close()
-            if self.stream is not None and self.path is not None:
-                self.stream.disconnect()  # finishes the file (footer)
+            try:
+                super().close()
+            finally:
+                self.closed = True
+                if self.stream is not None and self.path is not None and not self.failed:
+                    done = threading.Thread(target=self.stream.disconnect, daemon=True)
+                    done.start()  # finishes the file (footer), bounded like the flush
+                    done.join(self.flush_timeout)
+                    if done.is_alive():
+                        _abandon(self.stream)
+                self.stream = None
+
+
+def _abandon(stream) -> None:
+    """Give up a rerun stream whose file writer is stuck or dead (disk full): freeing it,
+    or rerun's own flush at exit, would wait on that writer for ever. Its at-exit flush
+    is removed and one reference leaked on purpose, so the process can still exit."""
+    import ctypes
+
+    import rerun as rr
+
+    rr.unregister_shutdown()
+    ctypes.pythonapi.Py_IncRef(ctypes.py_object(stream))
+
+
+def _sink_error(path: Path | None, exc: RuntimeError) -> OSError:
+    """The errno behind a stopped rerun file sink: ENOSPC when its disk is full, else EIO."""
+    try:
+        full = path is not None and shutil.disk_usage(path.parent).free < 65536
+    except OSError:  # the folder itself is gone or unreadable
+        full = False
+    code = errno.ENOSPC if full else errno.EIO
+    return OSError(code, f"{os.strerror(code)} (rerun: {exc})")
 
 
 def segments_array(a: np.ndarray, b: np.ndarray):

@@ -33,6 +33,7 @@ import numpy as np
 from ..errors import InputError
 from ..io.plots import eurocode2_curve, eurocode2_parameters
 from ..validation import check_positive
+from .figures import pyplot, save_figure
 
 CONVENTIONS = ("ec2", "thesis")
 CONSTRUCTIONS = ("thesis", "en1992", "dem")
@@ -42,25 +43,6 @@ ACI_COEFFICIENT = 4.7e9  # Pa per sqrt(MPa)
 #: study (Table 5.10: lambda 0.25, 0.5, 0.75, 1.0, 1.2), as (f_c MPa, E_c(0.4) GPa).
 THESIS_REFERENCE = (30.95, 28.46)
 THESIS_LAMBDA_STUDY = ((1.3, 1.2), (5.6, 5.9), (15.0, 14.9), (30.5, 28.5), (49.6, 42.4))
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path: str | Path) -> Path:
-    import matplotlib.pyplot as plt
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130, bbox_inches="tight")
-    plt.close(fig)
-    return path
 
 
 def modulus_thesis(fc: float) -> float:
@@ -198,6 +180,11 @@ def _dem_curve(strain, stress, m: int = 0):
     return eps, sig, b
 
 
+def _through_zero(n: np.ndarray, k: float) -> np.ndarray:
+    """``n`` with ``n = k`` added inside its range, so a drawn curve reaches its zero."""
+    return np.sort(np.append(n, k)) if n[0] <= k <= n[-1] else n
+
+
 def plot_normalised(results: Sequence, path: str | Path, *, labels: Sequence[str] | None = None,
                     title: str = "Normalised stress-strain against Eurocode 2") -> Path:
     """``sigma/f_c`` against ``eps/eps_c`` for each result (objects with ``strain`` and
@@ -208,7 +195,7 @@ def plot_normalised(results: Sequence, path: str | Path, *, labels: Sequence[str
     peak (crack network and softening)."""
     if not results:
         raise InputError("plot_normalised needs at least one result")
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     first = None
     for m, res in enumerate(results):
@@ -218,9 +205,10 @@ def plot_normalised(results: Sequence, path: str | Path, *, labels: Sequence[str
         ax.plot(eps / b.eps_c, sig / b.f_c, lw=1.6, label=lab)
     c = constructions(first.f_c, first.eps_c, first.E_c04)
     n = np.linspace(0.0, 2.5, 400)
-    ax.plot(n, normalised_curve(n, c["thesis"]["k"]), "k--", lw=1.2, label=c["thesis"]["label"])
-    ax.plot(n, normalised_curve(n, c["dem"]["k"]), color="0.45", ls=":", lw=1.4,
-            label=c["dem"]["label"])
+    for name, style in (("thesis", dict(color="k", ls="--", lw=1.2)),
+                        ("dem", dict(color="0.45", ls=":", lw=1.4))):
+        nk = _through_zero(n, c[name]["k"])
+        ax.plot(nk, normalised_curve(nk, c[name]["k"]), label=c[name]["label"], **style)
     # three zones: eps/eps_c where the thesis' curve reaches 0.4 on its ascending branch, 1
     n04 = 0.4 * first.f_c / (c["thesis"]["E_curve04"] * first.eps_c)
     for x0, x1, name, shade in ((0.0, n04, "zone 1", 0.95), (n04, 1.0, "zone 2", 0.88),
@@ -234,7 +222,7 @@ def plot_normalised(results: Sequence, path: str | Path, *, labels: Sequence[str
     ax.set_ylabel("sigma / f_c")
     ax.set_title(title)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=7)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_eurocode_comparison(strain, stress, path: str | Path, *, label: str = "DEM",
@@ -245,14 +233,15 @@ def plot_eurocode_comparison(strain, stress, path: str | Path, *, label: str = "
     ``k`` and modulus, and the DEM's secant at 0.4 f_c against the thesis' ``E_cm``."""
     eps, sig, b = _dem_curve(strain, stress)
     c = constructions(b.f_c, b.eps_c, b.E_c04)
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     ax.plot(1e3 * eps, sig / 1e6, color="C0", lw=1.8, label=label)
     e = np.linspace(0.0, min(2.5 * b.eps_c, float(eps.max())), 300)
     for name, style in (("thesis", dict(color="k", ls="--")),
                         ("en1992", dict(color="C3", ls="-.")),
                         ("dem", dict(color="0.45", ls=":"))):
-        ax.plot(1e3 * e, b.f_c / 1e6 * normalised_curve(e / b.eps_c, c[name]["k"]), lw=1.2,
+        nk = _through_zero(e / b.eps_c, c[name]["k"])
+        ax.plot(1e3 * b.eps_c * nk, b.f_c / 1e6 * normalised_curve(nk, c[name]["k"]), lw=1.2,
                 label=c[name]["label"], **style)
     d = c["thesis"]
     x04 = 1e3 * 0.4 * b.f_c / b.E_c04
@@ -267,7 +256,7 @@ def plot_eurocode_comparison(strain, stress, path: str | Path, *, label: str = "
     ax.set_ylabel("axial stress (MPa)")
     ax.set_title(title)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=7)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_stiffness_strength(points: Sequence[tuple[float, float]], path: str | Path, *,
@@ -281,7 +270,7 @@ def plot_stiffness_strength(points: Sequence[tuple[float, float]], path: str | P
     pts = np.asarray(points, float).reshape(-1, 2)
     if pts.shape[0] == 0 or not np.all(np.isfinite(pts)) or np.any(pts <= 0):
         raise InputError("points must be one or more positive, finite (f_c, E_c) pairs (Pa)")
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     top = max(60.0, 1.15 * pts[:, 0].max() / 1e6)
     f = np.linspace(1.0, top, 300)
@@ -297,7 +286,8 @@ def plot_stiffness_strength(points: Sequence[tuple[float, float]], path: str | P
                 label="thesis DEM, lambda 0.25-1.2 (Table 5.10)")
         ax.plot(*THESIS_REFERENCE, "D", color="0.2", label="thesis DEM reference (Table 4.6)")
     for m, (fc, E) in enumerate(pts):
-        lab = labels[m] if labels else ("DEM (this run)" if m == 0 else None)
+        lab = labels[m] if labels else (f"DEM, ours ({len(pts)} run{'s' * (len(pts) > 1)})"
+                                        if m == 0 else None)
         ax.plot(fc / 1e6, E / 1e9, "o", color="C0", label=lab)
     ax.set_xlim(0.0, top)
     ax.set_ylim(0.0, None)
@@ -305,7 +295,7 @@ def plot_stiffness_strength(points: Sequence[tuple[float, float]], path: str | P
     ax.set_ylabel("E_c(0.4) (GPa)")
     ax.set_title(title)
     ax.legend(loc="lower right", fontsize=7)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 __all__ = ["ACI_COEFFICIENT", "CONSTRUCTIONS", "CONVENTIONS", "THESIS_LAMBDA_STUDY",

@@ -11,6 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from .compression import CompressionTest
+from .diagnostics import format_table_4_7
 from .eurocode import (
     plot_eurocode_comparison,
     plot_normalised,
@@ -69,14 +70,14 @@ def case_g(*, full: bool = False, seeds: int = 1, out: str | Path = "runs/compre
                  title=f"Case G{' (thesis size)' if full else ' (50 x 100 mm)'}, seed {seed}")
         log(res.summary())
         log(secant_report(res.strain, res.stress))
+        log(format_table_4_7(res.bulk))
         plot_eurocode_comparison(res.strain, res.stress, out / f"seed{seed}_eurocode.png")
         results.append(res)
     if len(results) > 1:
         plot_normalised(results, out / "normalised_all.png",
                         labels=[f"seed {k}" for k in range(len(results))])
     plot_stiffness_strength([(r.bulk.f_c, r.bulk.E_c04) for r in results],
-                            out / "stiffness_strength.png",
-                            labels=[f"DEM seed {k}" for k in range(len(results))])
+                            out / "stiffness_strength.png")
     rows = [r.bulk for r in results]
     with open(out / "bulk_properties.csv", "w", newline="") as fh:
         w = csv.writer(fh)

@@ -10,6 +10,15 @@ from pathlib import Path
 import numpy as np
 
 from ..io.plots import plot_broken_bonds, plot_damage_slice, plot_stress_strain
+from .diagnostics import (
+    accepted_ranges,
+    bond_inclination,
+    bonds_per_particle,
+    plot_bonds_per_particle,
+    plot_secant_and_poisson,
+    poisson_ratio,
+    secant_modulus,
+)
 from .measures import BulkProperties, bulk_properties
 from .monitor import COLUMNS
 
@@ -51,6 +60,12 @@ class CompressionResult:
                 if hasattr(test.packing.report, "porosity") else float("nan"),
                 "material": test.material.as_dict(),
                 "broken_by_mode": {m: int(s[f"broken_{m}"][-1]) for m in _MODES}}
+        i, j = test.bonds.i, test.bonds.j  # every bond made, broken or not
+        counts = bonds_per_particle(sim.state.n, i, j)
+        incl = bond_inclination(test.packing.positions, i, j)
+        info["bonds_per_particle_histogram"] = np.bincount(counts).tolist()
+        info["bond_inclination_share_10deg"] = (
+            np.histogram(incl, bins=np.arange(0, 91, 10))[0] / max(incl.size, 1)).tolist()
         return cls(s, bulk, sim.state.pos.copy(), sim.state.radius.copy(),
                    sim.particle_damage(), sim.breakage.arrays(), info)
 
@@ -104,14 +119,17 @@ class CompressionResult:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         paths: dict[str, Path] = {}
-        data = np.column_stack([self.series[c] for c in COLUMNS])
+        derived = {"secant_modulus": secant_modulus(self.strain, self.stress),
+                   "poisson_ratio": poisson_ratio(self.strain, self.series["radial_strain"])}
+        data = np.column_stack([self.series[c] for c in COLUMNS] + list(derived.values()))
         paths["curve"] = out / f"{prefix}_curve.csv"
-        np.savetxt(paths["curve"], data, delimiter=",", header=",".join(COLUMNS), comments="",
-                   fmt="%.10g")
+        np.savetxt(paths["curve"], data, delimiter=",",
+                   header=",".join([*COLUMNS, *derived]), comments="", fmt="%.10g")
         normal, angle = self.failure_plane()
         summary = {"bulk": self.bulk.as_dict(), "thesis_units": self.bulk.table_row(),
                    "failure_plane_normal": normal.tolist(),
-                   "failure_plane_inclination_deg": angle, **self.info}
+                   "failure_plane_inclination_deg": angle,
+                   "table_4_7": accepted_ranges(self.bulk), **self.info}
         paths["summary"] = out / f"{prefix}_summary.json"
         paths["summary"].write_text(json.dumps(summary, indent=2, default=float))
         paths["stress_strain"] = plot_stress_strain(
@@ -122,6 +140,13 @@ class CompressionResult:
                                                   total_bonds=self.info["bonds"])
         paths["damage_slice"] = self.plot_damage(out / f"{prefix}_damage_slice.png")
         paths["normalised"] = plot_normalised([self], out / f"{prefix}_normalised.png")
+        paths["secant_poisson"] = plot_secant_and_poisson(
+            self.strain, self.stress, self.series["radial_strain"],
+            out / f"{prefix}_secant_poisson.png")
+        hist = self.info.get("bonds_per_particle_histogram")
+        if hist:
+            paths["bonds_per_particle"] = plot_bonds_per_particle(
+                np.repeat(np.arange(len(hist)), hist), out / f"{prefix}_bonds_per_particle.png")
         return paths
 
     def plot_damage(self, path: str | Path) -> Path:

@@ -1,0 +1,157 @@
+"""Chapter 4 diagnostics of a compression test (thesis Section 4.6): the secant modulus
+and Poisson's ratio against strain (Figure 4.16), the bonds per particle (Figure 4.10),
+the orientation of the bonds to the loading axis (Figure 4.22) and the bulk properties
+against the accepted ranges of Table 4.7.
+
+Plain functions of arrays (strain contraction positive, stress compression positive,
+Pa) plus their plots.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .figures import pyplot, save_figure
+from .measures import BulkProperties
+
+#: Table 4.7's accepted ranges for normal-weight concrete (Section 4.2: Mindess et al.
+#: 2003; Mehta and Monteiro 1993; Neville and Brooks 1987): (low, high) in the thesis'
+#: units, and the key of :meth:`BulkProperties.table_row` each applies to.
+TABLE_4_7 = {"f_c (MPa)": (10.0, 70.0), "eps_c": (0.002, 0.003),
+             "E_c(0.4) (GPa)": (14.0, 42.0), "nu(0.4)": (0.15, 0.20)}
+#: The thesis' run 3 (Table 4.7's "DEM simulated" column)
+TABLE_4_7_THESIS = {"f_c (MPa)": 30.54, "eps_c": 0.00122, "E_c(0.4) (GPa)": 28.47,
+                    "nu(0.4)": 0.1956}
+
+
+def _series(strain, other, name: str) -> tuple[np.ndarray, np.ndarray]:
+    eps = np.asarray(strain, float)
+    y = np.asarray(other, float)
+    if eps.ndim != 1 or eps.shape != y.shape:
+        raise InputError(f"strain and {name} must be 1-D of the same length; got {eps.shape} "
+                         f"and {y.shape}")
+    return eps, y
+
+
+def secant_modulus(strain, stress) -> np.ndarray:
+    """``sigma / eps`` (Pa) at each sample; NaN where the strain is not positive."""
+    eps, sig = _series(strain, stress, "stress")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(eps > 0, sig / eps, np.nan)
+
+
+def poisson_ratio(strain, radial_strain) -> np.ndarray:
+    """``radial strain / eps`` at each sample (expansion positive); NaN where the strain is
+    not positive."""
+    eps, rad = _series(strain, radial_strain, "radial_strain")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(eps > 0, rad / eps, np.nan)
+
+
+def bonds_per_particle(n: int, i, j) -> np.ndarray:
+    """Bonds of each of ``n`` particles given the bond ends ``i``, ``j``."""
+    i = np.asarray(i, np.int64).ravel()
+    j = np.asarray(j, np.int64).ravel()
+    if i.shape != j.shape:
+        raise InputError(f"i and j must have the same length; got {i.size} and {j.size}")
+    if i.size and (min(i.min(), j.min()) < 0 or max(i.max(), j.max()) >= n):
+        raise InputError(f"bond ends must lie in [0, {n - 1}]")
+    return np.bincount(i, minlength=n) + np.bincount(j, minlength=n)
+
+
+def bond_inclination(positions, i, j) -> np.ndarray:
+    """Angle of each bond to the loading (z) axis, degrees in [0, 90]."""
+    pos = np.asarray(positions, float)
+    d = pos[np.asarray(j, np.int64)] - pos[np.asarray(i, np.int64)]
+    length = np.linalg.norm(d, axis=1)
+    if np.any(length <= 0):
+        raise InputError("a bond joins two particles at the same position")
+    return np.degrees(np.arccos(np.clip(np.abs(d[:, 2]) / length, 0.0, 1.0)))
+
+
+def isotropic_inclination_share(low: float, high: float) -> float:
+    """Share of isotropically oriented bonds inclined between ``low`` and ``high`` degrees
+    to the axis: ``cos(low) - cos(high)`` (uniform on the sphere)."""
+    return float(np.cos(np.radians(low)) - np.cos(np.radians(high)))
+
+
+def accepted_ranges(bulk: BulkProperties) -> list[dict]:
+    """Table 4.7: each property, ours, the thesis' run 3, the accepted range and whether
+    ours lies inside it."""
+    row = bulk.table_row()
+    out = []
+    for key, (lo, hi) in TABLE_4_7.items():
+        v = row[key]
+        out.append({"property": key, "ours": v, "thesis": TABLE_4_7_THESIS[key], "low": lo,
+                    "high": hi, "inside": bool(lo <= v <= hi)})
+    return out
+
+
+def format_table_4_7(bulk: BulkProperties) -> str:
+    """Table 4.7 as text: ours, the thesis' run 3, the accepted range, inside or not."""
+    head = f"{'property':<16}{'ours':>10}{'thesis':>10}{'accepted':>16}  inside"
+    lines = ["Table 4.7: bulk properties against the accepted ranges", head, "-" * len(head)]
+    for r in accepted_ranges(bulk):
+        rng = f"{r['low']:g}-{r['high']:g}"
+        lines.append(f"{r['property']:<16}{r['ours']:10.4g}{r['thesis']:10.4g}{rng:>16}  "
+                     f"{'yes' if r['inside'] else 'no'}")
+    return "\n".join(lines)
+
+
+def plot_secant_and_poisson(strain, stress, radial_strain, path: str | Path, *,
+                            title: str = "Secant modulus and Poisson's ratio against strain "
+                                         "(thesis Figure 4.16)") -> Path:
+    """Secant modulus (GPa, left axis) and Poisson's ratio (right axis) against strain, up
+    to the peak and past it, with the peak marked."""
+    eps, sig = _series(strain, stress, "stress")
+    E = secant_modulus(eps, sig)
+    nu = poisson_ratio(eps, radial_strain)
+    kp = int(np.argmax(sig))
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    keep = eps > 0.02 * eps[kp]  # the first samples divide noise by a near-zero strain
+    ax.plot(1e3 * eps[keep], E[keep] / 1e9, color="C0", lw=1.6, label="secant modulus")
+    ax.set_xlabel("axial strain (x 1e-3)")
+    ax.set_ylabel("secant modulus sigma/eps (GPa)", color="C0")
+    ax2 = ax.twinx()
+    ax2.plot(1e3 * eps[keep], nu[keep], color="C1", lw=1.4, label="Poisson's ratio")
+    ax2.set_ylabel("Poisson's ratio (radial / axial strain)", color="C1")
+    before = keep & (np.arange(eps.size) <= kp) & np.isfinite(nu)
+    top = 1.2 * float(np.max(nu[before])) if np.any(before) else 0.5
+    ax2.set_ylim(0.0, max(0.5, top))  # the pre-peak range; dilation past the peak runs off
+    ax.axvline(1e3 * eps[kp], color="0.5", ls=":", lw=0.8)
+    ax.text(1e3 * eps[kp], 0.02, " peak", transform=ax.get_xaxis_transform(), fontsize=8)
+    ax.set_ylim(0.0, None)
+    ax.set_title(title)
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, loc="lower left", fontsize=8)
+    return save_figure(fig, path)
+
+
+def plot_bonds_per_particle(counts, path: str | Path, *,
+                            title: str = "Bonds per particle (thesis Figure 4.10)") -> Path:
+    """Histogram of the bonds per particle, with the mean (the thesis' reference: 9.58)."""
+    c = np.asarray(counts, np.int64)
+    if c.ndim != 1 or c.size == 0 or np.any(c < 0):
+        raise InputError("counts must be a non-empty 1-D array of non-negative integers")
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    edges = np.arange(c.max() + 2) - 0.5
+    ax.hist(c, bins=edges, weights=np.full(c.size, 100.0 / c.size), color="C0",
+            edgecolor="white")
+    ax.axvline(c.mean(), color="k", ls="--", lw=1.0, label=f"mean {c.mean():.2f}")
+    ax.set_xlabel("bonds per particle")
+    ax.set_ylabel("particles (%)")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    return save_figure(fig, path)
+
+
+__all__ = ["TABLE_4_7", "TABLE_4_7_THESIS", "accepted_ranges", "bond_inclination",
+           "bonds_per_particle", "format_table_4_7", "isotropic_inclination_share",
+           "plot_bonds_per_particle", "plot_secant_and_poisson", "poisson_ratio",
+           "secant_modulus"]

@@ -1,0 +1,72 @@
+"""Chapter 4 diagnostics: secant modulus and Poisson's ratio against strain, bonds per
+particle, bond inclination, and Table 4.7's accepted ranges."""
+
+import numpy as np
+import pytest
+
+from dem.errors import InputError
+from dem.lab.diagnostics import (
+    TABLE_4_7,
+    accepted_ranges,
+    bond_inclination,
+    bonds_per_particle,
+    format_table_4_7,
+    isotropic_inclination_share,
+    plot_bonds_per_particle,
+    plot_secant_and_poisson,
+    poisson_ratio,
+    secant_modulus,
+)
+from dem.lab.measures import BulkProperties
+
+
+def test_secant_and_poisson_of_a_linear_curve():
+    eps = np.linspace(0, 0.002, 11)
+    E = secant_modulus(eps, 30e9 * eps)
+    assert np.isnan(E[0]) and np.allclose(E[1:], 30e9, rtol=1e-12)
+    nu = poisson_ratio(eps, 0.2 * eps)
+    assert np.isnan(nu[0]) and np.allclose(nu[1:], 0.2, rtol=1e-12)
+    # a softening curve: the secant falls monotonically
+    sig = 30e9 * eps * (1 - eps / 0.004)
+    assert np.all(np.diff(secant_modulus(eps, sig)[1:]) < 0)
+    with pytest.raises(InputError, match="radial_strain"):
+        poisson_ratio(eps, eps[:-1])
+
+
+def test_bonds_per_particle_and_inclination():
+    # a square of four particles in the x-z plane bonded round its edges and one diagonal
+    pos = np.array([[0, 0, 0], [1, 0, 0], [1, 0, 1], [0, 0, 1]], float)
+    i, j = np.array([0, 1, 2, 3, 0]), np.array([1, 2, 3, 0, 2])
+    assert bonds_per_particle(4, i, j).tolist() == [3, 2, 3, 2]
+    assert bonds_per_particle(4, i, j).sum() == 2 * i.size
+    assert bond_inclination(pos, i, j) == pytest.approx([90, 0, 90, 0, 45])
+    with pytest.raises(InputError, match="bond ends"):
+        bonds_per_particle(3, i, j)
+    # isotropic directions: the share between 0 and 60 degrees is cos 0 - cos 60 = 1/2
+    rng = np.random.default_rng(3)
+    d = rng.normal(size=(200_000, 3))
+    incl = bond_inclination(np.vstack([np.zeros((1, 3)), d]), np.zeros(len(d), int),
+                            np.arange(1, len(d) + 1))
+    assert np.mean(incl < 60) == pytest.approx(isotropic_inclination_share(0, 60), abs=4e-3)
+
+
+def test_table_4_7_ranges_reproduce_the_thesis_verdict():
+    # the thesis' run 3: everything inside except the strain at failure
+    run3 = BulkProperties(f_c=30.54e6, eps_c=0.00122, E_c04=28.47e9, nu04=0.1956,
+                          eps_04=0.0004)
+    rows = {r["property"]: r for r in accepted_ranges(run3)}
+    assert set(rows) == set(TABLE_4_7)
+    assert [k for k, r in rows.items() if not r["inside"]] == ["eps_c"]
+    assert rows["f_c (MPa)"]["ours"] == pytest.approx(30.54)
+    text = format_table_4_7(run3)
+    assert "0.002-0.003" in text and text.count(" no") == 1
+
+
+def test_diagnostic_plots_are_written(tmp_path):
+    eps = np.linspace(0, 0.003, 300)
+    sig = np.where(eps < 0.002, 30e9 * eps * (1 - eps / 0.004), 30e6 - 1e10 * (eps - 0.002))
+    p = plot_secant_and_poisson(eps, sig, 0.2 * eps, tmp_path / "s.png")
+    q = plot_bonds_per_particle(np.array([8, 9, 9, 10, 12]), tmp_path / "b.png")
+    assert p.stat().st_size > 10_000 and q.stat().st_size > 10_000
+    with pytest.raises(InputError, match="counts"):
+        plot_bonds_per_particle(np.array([-1]), tmp_path / "bad.png")

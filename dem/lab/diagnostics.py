@@ -132,9 +132,15 @@ def plot_secant_and_poisson(strain, stress, radial_strain, path: str | Path, *,
     return save_figure(fig, path)
 
 
+#: Mean bonds per particle of the thesis' reference specimen (Section 4.5, eta = 1.2)
+THESIS_BONDS_PER_PARTICLE = 9.58
+
+
 def plot_bonds_per_particle(counts, path: str | Path, *,
+                            thesis_mean: float | None = THESIS_BONDS_PER_PARTICLE,
                             title: str = "Bonds per particle (thesis Figure 4.10)") -> Path:
-    """Histogram of the bonds per particle, with the mean (the thesis' reference: 9.58)."""
+    """Histogram of the bonds per particle, with its mean and the thesis' (``None``: not
+    drawn)."""
     c = np.asarray(counts, np.int64)
     if c.ndim != 1 or c.size == 0 or np.any(c < 0):
         raise InputError("counts must be a non-empty 1-D array of non-negative integers")
@@ -144,6 +150,9 @@ def plot_bonds_per_particle(counts, path: str | Path, *,
     ax.hist(c, bins=edges, weights=np.full(c.size, 100.0 / c.size), color="C0",
             edgecolor="white")
     ax.axvline(c.mean(), color="k", ls="--", lw=1.0, label=f"mean {c.mean():.2f}")
+    if thesis_mean is not None:
+        ax.axvline(thesis_mean, color="C3", ls=":", lw=1.2,
+                   label=f"thesis reference mean {thesis_mean:g}")
     ax.set_xlabel("bonds per particle")
     ax.set_ylabel("particles (%)")
     ax.set_title(title)
@@ -151,7 +160,7 @@ def plot_bonds_per_particle(counts, path: str | Path, *,
     return save_figure(fig, path)
 
 
-__all__ = ["TABLE_4_7", "TABLE_4_7_THESIS", "accepted_ranges", "bond_inclination",
-           "bonds_per_particle", "format_table_4_7", "isotropic_inclination_share",
-           "plot_bonds_per_particle", "plot_secant_and_poisson", "poisson_ratio",
-           "secant_modulus"]
+__all__ = ["TABLE_4_7", "TABLE_4_7_THESIS", "THESIS_BONDS_PER_PARTICLE", "accepted_ranges",
+           "bond_inclination", "bonds_per_particle", "format_table_4_7",
+           "isotropic_inclination_share", "plot_bonds_per_particle", "plot_secant_and_poisson",
+           "poisson_ratio", "secant_modulus"]

@@ -29,19 +29,18 @@
    thesis). The result has no pair overlap above ``target_overlap`` times the
    smaller radius and no wall overlap above it times the particle's radius.
 
-Each iteration is two serial numba kernels over a Verlet pair list (cell list,
-rebuilt when a particle has moved half the skin) and one vectorised wall query on
-the particles near the wall: no Python loop over particles. The kernels are serial
-on purpose: an iteration is a few milliseconds of work for 20,000 particles, where
-thread start-up and contention on shared cores would cost more than they save. The
-result depends only on the seed.
+Each iteration runs numba kernels over padded Verlet rows
+(:mod:`dem.packing.rearrangement_kernels`): every particle sums its own overlaps, in
+ascending order of the partner, so the kernels run in parallel without races and give
+the serial result bit for bit, on any number of threads. The rows are rebuilt only when
+the two largest distances travelled since the last build add up to the skin (no pair
+can have come closer than that), which keeps every overlapping pair in them. The wall
+terms are a vectorised query on the particles near the wall. No Python loop over
+particles; the result depends only on the seed.
 """
 
 from __future__ import annotations
 
-import math
-
-import numba as nb
 import numpy as np
 
 from ..errors import InputError
@@ -49,105 +48,21 @@ from ..validation import check_range
 from .base import Packer
 from .distributions import SizeDistribution, Uniform, describe, fill_volume
 from .moulds import MeshMould, Mould
-from .neighbours import _bin, pair_list
+from .neighbours import bin_by_cell
+from .rearrangement_kernels import (
+    NeighbourRows,
+    kernels,
+    largest_two_sum,
+    push_off_walls,
+    worst_and_energy,
+)
 
-
-@nb.njit(cache=True)
-def _relax(pos, radius, pa, pb, relaxation, disp, rel, crowd):
-    """Overlap-driven displacement of every particle (m) and its overlap measures,
-    accumulated over the Verlet pairs ``pa``-``pb`` (serial, so race-free)."""
-    disp[:] = 0.0
-    rel[:] = 0.0
-    crowd[:] = 0.0
-    for k in range(pa.size):
-        i = pa[k]
-        j = pb[k]
-        ex = pos[i, 0] - pos[j, 0]
-        ey = pos[i, 1] - pos[j, 1]
-        ez = pos[i, 2] - pos[j, 2]
-        ri = radius[i]
-        rj = radius[j]
-        d2 = ex * ex + ey * ey + ez * ez
-        cut = ri + rj
-        if d2 >= cut * cut:
-            continue
-        d = math.sqrt(d2)
-        delta = cut - d
-        if d < 1e-12 * cut:  # coincident centres: split along a fixed axis
-            ex = 1.0
-            ey = 0.0
-            ez = 0.0
-            d = 1.0
-        vi = ri * ri * ri
-        vj = rj * rj * rj
-        f = relaxation * delta / ((vi + vj) * d)
-        si = f * vj  # the heavier particle moves less
-        sj = f * vi
-        disp[i, 0] += si * ex
-        disp[i, 1] += si * ey
-        disp[i, 2] += si * ez
-        disp[j, 0] -= sj * ex
-        disp[j, 1] -= sj * ey
-        disp[j, 2] -= sj * ez
-        r = delta / min(ri, rj)
-        if r > rel[i]:
-            rel[i] = r
-        if r > rel[j]:
-            rel[j] = r
-        c = delta / cut
-        crowd[i] += c
-        crowd[j] += c
-
-
-@nb.njit(cache=True)
-def _move(pos, disp, radius, rel, moved, max_step, limit):
-    """Largest relative overlap and the summed squared overlap; when the largest is above
-    ``limit``, apply the displacements (each capped at ``max_step`` radii). Returns
-    ``(worst, energy, largest move since the last list build (m))``."""
-    n = pos.shape[0]
-    worst = 0.0
-    energy = 0.0
-    for i in range(n):
-        energy += rel[i] * rel[i]
-        if rel[i] > worst:
-            worst = rel[i]
-    far = 0.0
-    if worst <= limit:
-        return worst, energy, far
-    for i in range(n):
-        s = math.sqrt(disp[i, 0] ** 2 + disp[i, 1] ** 2 + disp[i, 2] ** 2)
-        cap = max_step * radius[i]
-        f = 1.0 if s <= cap else cap / s
-        for k in range(3):
-            pos[i, k] += f * disp[i, k]
-        moved[i] += f * s
-        if moved[i] > far:
-            far = moved[i]
-    return worst, energy, far
-
-
-@nb.njit(cache=True)
-def _removal(pos, radius, pa, pb, rel, crowd, limit):
-    """Particles to remove: above ``limit`` and the most crowded among their overlapping
-    neighbours that are above it too (ties to the larger index), so no two partners of
-    one overlap go in the same round."""
-    out = rel > limit
-    for k in range(pa.size):
-        i = pa[k]
-        j = pb[k]
-        if rel[i] <= limit or rel[j] <= limit:
-            continue
-        ex = pos[i, 0] - pos[j, 0]
-        ey = pos[i, 1] - pos[j, 1]
-        ez = pos[i, 2] - pos[j, 2]
-        cut = radius[i] + radius[j]
-        if ex * ex + ey * ey + ez * ez >= cut * cut:
-            continue
-        if crowd[j] > crowd[i] or (crowd[j] == crowd[i] and j > i):
-            out[i] = False
-        else:
-            out[j] = False
-    return out
+#: Verlet skin of the neighbour rows, in units of the smallest radius
+SKIN = 0.5
+#: bumped whenever the same parameters and seed give another packing, so that packings
+#: cached under the parameters (dem.lab.specimens) are made anew: 2 sums each particle's
+#: overlaps in ascending order of the partner (the neighbour rows)
+REVISION = 2
 
 
 class CollectiveRearrangement(Packer):
@@ -209,7 +124,7 @@ class CollectiveRearrangement(Packer):
         self.max_iterations = int(check_range("max_iterations", max_iterations, 1, None))
 
     def parameters(self) -> dict:
-        return {"distribution": describe(self.distribution),
+        return {"revision": REVISION, "distribution": describe(self.distribution),
                 "initial_porosity": self.initial_porosity,
                 "target_overlap": self.target_overlap, "initial_limit": self.initial_limit,
                 "limit_factor": self.limit_factor, "relaxation": self.relaxation,
@@ -217,30 +132,32 @@ class CollectiveRearrangement(Packer):
                 "max_iterations": self.max_iterations}
 
     # ------------------------------------------------------------------ algorithm
-    @staticmethod
-    def _lists(mould: Mould, pos, radius, skin):
-        """Verlet pairs and the particles that may touch the wall before the next rebuild."""
-        pa, pb = pair_list(pos, radius, skin)
-        dw, _ = mould.near_wall_distance(pos)
-        near = np.flatnonzero(dw < radius + skin)
-        return pa, pb, near
-
     def _pack(self, mould: Mould, rng: np.random.Generator):
         radius = fill_volume(self.distribution, rng, (1.0 - self.initial_porosity) * mould.volume)
         pos = np.ascontiguousarray(mould.sample(radius.size, rng))
         n_inserted = radius.size
         if isinstance(mould, MeshMould):
             mould.set_band(2.0 * float(radius.max()))
-        skin = 0.5 * float(radius.min())
+        pos, radius = _spatial_order(pos, radius)  # neighbours near in memory
+        skin = SKIN * float(radius.min())
+        kern = kernels(radius.size)
+        rows = NeighbourRows(skin)
+
+        def rebuild():
+            rows.build(pos, radius, kern)
+            dw, _ = mould.near_wall_distance(pos)
+            return np.flatnonzero(dw < radius + skin)
+
+        near = rebuild()
         disp = np.empty_like(pos)
         rel = np.empty(radius.size)
         crowd = np.empty(radius.size)
-        pa, pb, near = self._lists(mould, pos, radius, skin)
-        moved = np.zeros(radius.size)
+        travel = np.empty(radius.size)
         limit = self.initial_limit
         it = 0
         stages = 0
         removal_rounds = 0
+        rebuilds = 1
         history: list[float] = []
         stage_iterations: list[int] = []
         it_stage = 0
@@ -250,26 +167,20 @@ class CollectiveRearrangement(Packer):
             energy = np.full(w + 1, np.inf)
             k = 0
             while True:
-                _relax(pos, radius, pa, pb, self.relaxation, disp, rel, crowd)
+                kern.relax(pos, radius, rows.nbr, rows.count, self.relaxation, disp, rel, crowd)
                 if near.size:
                     dw, normal = mould.near_wall_distance(pos[near])
-                    wall = radius[near] - dw
-                    hit = wall > 0.0
-                    if hit.any():
-                        ids = near[hit]
-                        disp[ids] += wall[hit, None] * normal[hit]
-                        wrel = wall[hit] / radius[ids]
-                        rel[ids] = np.maximum(rel[ids], wrel)
-                        crowd[ids] += 0.5 * wrel
+                    push_off_walls(near, dw, normal, radius, disp, rel, crowd)
                 stop = limit if it < self.max_iterations else np.inf
-                worst, e, far = _move(pos, disp, radius, rel, moved, 0.5, stop)
+                worst, e = worst_and_energy(rel)
                 if worst <= stop:
                     break
+                kern.move(pos, disp, radius, rows.reference, 0.5, travel)
                 it += 1
                 it_stage += 1
-                if far > 0.5 * skin:
-                    pa, pb, near = self._lists(mould, pos, radius, skin)
-                    moved[:] = 0.0
+                if largest_two_sum(travel) > skin:  # a pair may have come into reach
+                    near = rebuild()
+                    rebuilds += 1
                 energy[k % (w + 1)] = e
                 k += 1
                 if k > w and e > (1.0 - self.stall_tolerance) * energy[k % (w + 1)]:
@@ -277,17 +188,20 @@ class CollectiveRearrangement(Packer):
             if worst > limit:
                 # ---- remove the most crowded particles that stay above the limit
                 cut = limit if it < self.max_iterations else self.target_overlap
-                gone = _removal(pos, radius, pa, pb, rel, crowd, cut)
+                gone = np.empty(radius.size, np.bool_)
+                kern.removal(pos, radius, rows.nbr, rows.count, rel, crowd, cut, gone)
                 keep = ~gone
                 pos = np.ascontiguousarray(pos[keep])
                 radius = np.ascontiguousarray(radius[keep])
                 disp = np.empty_like(pos)
                 rel = np.empty(radius.size)
                 crowd = np.empty(radius.size)
-                moved = np.zeros(radius.size)
+                travel = np.empty(radius.size)
                 if radius.size == 0:
                     break
-                pa, pb, near = self._lists(mould, pos, radius, skin)
+                kern = kernels(radius.size)
+                near = rebuild()
+                rebuilds += 1
                 removal_rounds += 1
                 continue
             history.append(limit)
@@ -302,7 +216,7 @@ class CollectiveRearrangement(Packer):
         info = {"iterations": it, "inserted": int(n_inserted),
                 "removed": int(n_inserted - radius.size), "stages": stages,
                 "removal_rounds": removal_rounds, "limits": history,
-                "stage_iterations": stage_iterations}
+                "stage_iterations": stage_iterations, "list_builds": rebuilds}
         return pos, radius, info
 
 
@@ -311,5 +225,5 @@ def _spatial_order(pos: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.
     h = 2.0 * float(radius.max())
     lo = pos.min(axis=0) - 1e-12
     dims = np.maximum(np.ceil((pos.max(axis=0) - lo) / h).astype(np.int64), 1)
-    _, order, _ = _bin(pos, lo, h, dims)
+    _, order, _ = bin_by_cell(pos, lo, h, dims)
     return np.ascontiguousarray(pos[order]), np.ascontiguousarray(radius[order])

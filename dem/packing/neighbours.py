@@ -17,7 +17,7 @@ import numpy as np
 
 
 @nb.njit(cache=True)
-def _bin(pos, lo, h, dims):
+def bin_by_cell(pos, lo, h, dims):
     """Cell of each particle, the particles sorted by cell (stable counting sort) and the
     start of each cell in that order."""
     n = pos.shape[0]
@@ -134,7 +134,7 @@ def pair_list(pos: np.ndarray, radius: np.ndarray, skin: float = 0.0
     while int(np.prod(dims)) > 8 * pos.shape[0] + 64:
         h *= 1.5
         dims = np.maximum(np.ceil(span / h).astype(np.int64), 1)
-    _, order, start = _bin(pos, lo, h, dims)
+    _, order, start = bin_by_cell(pos, lo, h, dims)
     cap = 8 * pos.shape[0] + 16
     while True:
         pa = np.empty(cap, np.int64)

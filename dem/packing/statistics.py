@@ -41,7 +41,7 @@ from ..bonding import bond_pairs
 from ..errors import InputError
 from ..validation import check_positive, check_range
 from .moulds import Mould
-from .neighbours import _bin, neighbour_list, pairs_from_csr
+from .neighbours import bin_by_cell, neighbour_list, pairs_from_csr
 
 PLANES = {"XY": (0, 1), "XZ": (0, 2), "YZ": (1, 2)}
 
@@ -128,7 +128,7 @@ def solid_volume(pos, radius, mould: Mould, method: str = "analytic", *,
         lo = np.minimum(pos.min(axis=0), pts.min(axis=0)) - 1e-12
         hi = np.maximum(pos.max(axis=0), pts.max(axis=0))
         dims = np.maximum(np.ceil((hi - lo) / h).astype(np.int64), 1)
-        _, order, start = _bin(pos, lo, h, dims)
+        _, order, start = bin_by_cell(pos, lo, h, dims)
         hit = _covered(pts, pos, radius, lo, h, dims, start, order)
         phi = float(hit.mean())
         se = math.sqrt(max(phi * (1.0 - phi), 0.0) / n_samples)

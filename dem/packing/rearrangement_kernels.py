@@ -1,0 +1,295 @@
+"""Kernels of collective rearrangement: padded neighbour rows, relaxation, move, removal.
+
+Every kernel works per particle on its own row of neighbours (both directions of a
+pair are stored), so a ``prange`` over particles writes only that particle's
+entries: race-free without atomics. A row lists its neighbours in cell scan order,
+so each particle's sums run in a fixed order and the result does not depend on the
+number of threads. Each kernel has a serial and a parallel variant
+(:func:`dem.jit.serial_and_parallel`); :func:`kernels` picks one for a particle count.
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numba as nb
+import numpy as np
+from numba import prange
+
+from ..jit import serial_and_parallel
+from .neighbours import bin_by_cell
+
+#: particle count from which the parallel variants run (below it thread start-up dominates)
+PARALLEL_FROM = 4000
+
+
+def _rows_impl(pos, radius, skin, cell, order, start, dims, nbr, count):
+    """Neighbours ``j != i`` with ``|x_i - x_j| < r_i + r_j + skin`` into row ``i`` of
+    ``nbr`` (up to its width), ascending, and their number into ``count``; returns the
+    largest count."""
+    n = pos.shape[0]
+    width = nbr.shape[1]
+    nx, ny, nz = dims[0], dims[1], dims[2]
+    for i in prange(n):
+        c = cell[i]
+        cx = c // (ny * nz)
+        cy = (c // nz) % ny
+        cz = c % nz
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        zi = pos[i, 2]
+        ri = radius[i] + skin
+        m = 0
+        for ax in range(max(cx - 1, 0), min(cx + 2, nx)):
+            for ay in range(max(cy - 1, 0), min(cy + 2, ny)):
+                for az in range(max(cz - 1, 0), min(cz + 2, nz)):
+                    c2 = (ax * ny + ay) * nz + az
+                    for t in range(start[c2], start[c2 + 1]):
+                        j = order[t]
+                        if j == i:
+                            continue
+                        dx = xi - pos[j, 0]
+                        dy = yi - pos[j, 1]
+                        dz = zi - pos[j, 2]
+                        cut = ri + radius[j]
+                        if dx * dx + dy * dy + dz * dz < cut * cut:
+                            if m < width:  # insertion: the row stays ascending
+                                q = m
+                                while q > 0 and nbr[i, q - 1] > j:
+                                    nbr[i, q] = nbr[i, q - 1]
+                                    q -= 1
+                                nbr[i, q] = j
+                            m += 1
+        count[i] = m
+    most = 0
+    for i in range(n):
+        most = max(most, count[i])
+    return most
+
+
+def _relax_impl(pos, radius, nbr, count, relaxation, disp, rel, crowd):
+    """Overlap-driven displacement of each particle (m), its largest relative pair
+    overlap and its crowding (sum of ``delta / (r_i + r_j)``), from its row."""
+    n = pos.shape[0]
+    for i in prange(n):
+        xi = pos[i, 0]
+        yi = pos[i, 1]
+        zi = pos[i, 2]
+        ri = radius[i]
+        vi = ri * ri * ri
+        sx = 0.0
+        sy = 0.0
+        sz = 0.0
+        worst = 0.0
+        crowding = 0.0
+        for k in range(count[i]):
+            j = nbr[i, k]
+            ex = xi - pos[j, 0]
+            ey = yi - pos[j, 1]
+            ez = zi - pos[j, 2]
+            rj = radius[j]
+            d2 = ex * ex + ey * ey + ez * ez
+            cut = ri + rj
+            if d2 >= cut * cut:
+                continue
+            d = math.sqrt(d2)
+            delta = cut - d
+            if d < 1e-12 * cut:  # coincident centres: split along a fixed axis
+                ex = 1.0 if i < j else -1.0
+                ey = 0.0
+                ez = 0.0
+                d = 1.0
+            vj = rj * rj * rj
+            s = relaxation * delta / ((vi + vj) * d) * vj  # the heavier particle moves less
+            sx += s * ex
+            sy += s * ey
+            sz += s * ez
+            r = delta / min(ri, rj)
+            if r > worst:
+                worst = r
+            crowding += delta / cut
+        disp[i, 0] = sx
+        disp[i, 1] = sy
+        disp[i, 2] = sz
+        rel[i] = worst
+        crowd[i] = crowding
+
+
+def _move_impl(pos, disp, radius, reference, max_step, travel):
+    """Apply the displacements, each capped at ``max_step`` radii; ``travel`` gets each
+    particle's squared distance from ``reference`` (its position at the last row build)."""
+    n = pos.shape[0]
+    for i in prange(n):
+        s = math.sqrt(disp[i, 0] ** 2 + disp[i, 1] ** 2 + disp[i, 2] ** 2)
+        cap = max_step * radius[i]
+        f = 1.0 if s <= cap else cap / s
+        t = 0.0
+        for k in range(3):
+            pos[i, k] += f * disp[i, k]
+            e = pos[i, k] - reference[i, k]
+            t += e * e
+        travel[i] = t
+
+
+def _removal_impl(pos, radius, nbr, count, rel, crowd, limit, out):
+    """``out[i]``: particle ``i`` is above ``limit`` and the most crowded among its
+    overlapping neighbours above it too (ties to the larger index)."""
+    n = pos.shape[0]
+    for i in prange(n):
+        if rel[i] <= limit:
+            out[i] = False
+            continue
+        first = True
+        for k in range(count[i]):
+            j = nbr[i, k]
+            if rel[j] <= limit:
+                continue
+            ex = pos[i, 0] - pos[j, 0]
+            ey = pos[i, 1] - pos[j, 1]
+            ez = pos[i, 2] - pos[j, 2]
+            cut = radius[i] + radius[j]
+            if ex * ex + ey * ey + ez * ez >= cut * cut:
+                continue
+            if crowd[j] > crowd[i] or (crowd[j] == crowd[i] and j > i):
+                first = False
+                break
+        out[i] = first
+
+
+@nb.njit(cache=True)
+def rows_halved(pos, radius, skin, cell, order, start, dims, nbr, count):
+    """:func:`_rows_impl` for one thread: each pair tested once (the cell itself and 13
+    of its 26 neighbours) and entered in both rows; the same ascending rows."""
+    n = pos.shape[0]
+    width = nbr.shape[1]
+    count[:] = 0
+    nx, ny, nz = dims[0], dims[1], dims[2]
+    for c in range(nx * ny * nz):
+        if start[c] == start[c + 1]:
+            continue
+        cx = c // (ny * nz)
+        cy = (c // nz) % ny
+        cz = c % nz
+        for code in range(13, 27):  # offsets (ox, oy, oz) at or after (0, 0, 0)
+            ax = cx + code // 9 - 1
+            ay = cy + (code // 3) % 3 - 1
+            az = cz + code % 3 - 1
+            if ax < 0 or ay < 0 or az < 0 or ax >= nx or ay >= ny or az >= nz:
+                continue
+            c2 = (ax * ny + ay) * nz + az
+            for s in range(start[c], start[c + 1]):
+                i = order[s]
+                ri = radius[i] + skin
+                b0 = s + 1 if code == 13 else start[c2]
+                for t in range(b0, start[c2 + 1]):
+                    j = order[t]
+                    dx = pos[i, 0] - pos[j, 0]
+                    dy = pos[i, 1] - pos[j, 1]
+                    dz = pos[i, 2] - pos[j, 2]
+                    cut = ri + radius[j]
+                    if dx * dx + dy * dy + dz * dz < cut * cut:
+                        for a, b in ((i, j), (j, i)):
+                            m = count[a]
+                            if m < width:
+                                q = m
+                                while q > 0 and nbr[a, q - 1] > b:
+                                    nbr[a, q] = nbr[a, q - 1]
+                                    q -= 1
+                                nbr[a, q] = b
+                            count[a] = m + 1
+    most = 0
+    for i in range(n):
+        most = max(most, count[i])
+    return most
+
+
+@nb.njit(cache=True)
+def largest_two_sum(travel):
+    """Sum of the two largest entries of ``travel`` (squared distances, m^2), as a
+    distance (m): how much closer any pair can have come since the rows were built."""
+    a = 0.0
+    b = 0.0
+    for i in range(travel.size):
+        t = travel[i]
+        if t > a:
+            b = a
+            a = t
+        elif t > b:
+            b = t
+    return math.sqrt(a) + math.sqrt(b)
+
+
+@nb.njit(cache=True)
+def push_off_walls(near, dist, normal, radius, disp, rel, crowd):
+    """Wall terms of the particles ``near`` the wall, at signed distances ``dist`` (m)
+    with inward normals: each moves by its full wall overlap, which counts in its
+    relative overlap (over its radius) and half of it in its crowding."""
+    for q in range(near.size):
+        i = near[q]
+        wall = radius[i] - dist[q]
+        if wall > 0.0:
+            for k in range(3):
+                disp[i, k] += wall * normal[q, k]
+            w = wall / radius[i]
+            if w > rel[i]:
+                rel[i] = w
+            crowd[i] += 0.5 * w
+
+
+@nb.njit(cache=True)
+def worst_and_energy(rel):
+    """Largest relative overlap and the sum of their squares (serial: a fixed order)."""
+    worst = 0.0
+    energy = 0.0
+    for i in range(rel.size):
+        energy += rel[i] * rel[i]
+        if rel[i] > worst:
+            worst = rel[i]
+    return worst, energy
+
+
+_VARIANTS = {name: serial_and_parallel(impl) for name, impl in
+             (("rows", _rows_impl), ("relax", _relax_impl), ("move", _move_impl),
+              ("removal", _removal_impl))}
+
+
+def kernels(n: int, threads: int | None = None) -> SimpleNamespace:
+    """The kernels for ``n`` particles: parallel from :data:`PARALLEL_FROM` particles
+    when numba has more than one thread, serial otherwise."""
+    threads = nb.get_num_threads() if threads is None else threads
+    k = 1 if n >= PARALLEL_FROM and threads > 1 else 0
+    chosen = {name: pair[k] for name, pair in _VARIANTS.items()}
+    if k == 0:
+        chosen["rows"] = rows_halved
+    return SimpleNamespace(**chosen)
+
+
+class NeighbourRows:
+    """Verlet rows of every particle: neighbours within ``r_i + r_j + skin`` (m), in a
+    padded ``(n, width)`` array, and the positions at the build."""
+
+    def __init__(self, skin: float):
+        self.skin = float(skin)
+        self.nbr = np.zeros((0, 32), np.int32)
+        self.count = np.zeros(0, np.int32)
+        self.reference = np.zeros((0, 3))
+
+    def build(self, pos: np.ndarray, radius: np.ndarray, kern: SimpleNamespace) -> None:
+        n = pos.shape[0]
+        h = 2.0 * float(radius.max()) + self.skin
+        lo = pos.min(axis=0) - 1e-12
+        dims = np.maximum(np.ceil((pos.max(axis=0) - lo) / h).astype(np.int64), 1)
+        cell, order, start = bin_by_cell(pos, lo, h, dims)
+        width = self.nbr.shape[1]
+        if self.nbr.shape[0] != n:
+            self.nbr = np.empty((n, width), np.int32)
+            self.count = np.empty(n, np.int32)
+        while True:
+            most = kern.rows(pos, radius, self.skin, cell, order, start, dims, self.nbr,
+                             self.count)
+            if most <= width:
+                break
+            width = int(most) + 8
+            self.nbr = np.empty((n, width), np.int32)
+        self.reference = pos.copy()

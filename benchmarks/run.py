@@ -21,6 +21,7 @@ energy     energy balance of damped and undamped runs
 compress   the compression scene on the 50 x 100 mm specimen: ms per step, peak memory
 reference  the reference cylinder crushed to a strain of 0.0025: wall time, peak memory
 compress_accuracy  run time against error of the compression test (time step, formulation)
+packing    collective rearrangement now against before: 50, 100, 200 mm cylinders, statistics
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ import numpy as np
 
 import dem
 from benchmarks.figures import write_figures
+from benchmarks.packing import bench_packing
 from benchmarks.scenes import RADIUS, bonded_specimen, fcc_cylinder
 
 HERE = Path(__file__).parent
@@ -649,7 +651,8 @@ SECTIONS = {"kernel": bench_kernel, "vector_width": bench_vector_width,
             "small": bench_small, "contacts": bench_contacts, "scaling": bench_scaling,
             "skip": bench_skip, "accuracy": bench_accuracy, "stability": bench_stability,
             "energy": bench_energy, "compress": bench_compress,
-            "reference": bench_reference, "compress_accuracy": bench_compress_accuracy}
+            "reference": bench_reference, "compress_accuracy": bench_compress_accuracy,
+            "packing": bench_packing}
 
 
 # ----------------------------------------------------------------------------- report

@@ -1,0 +1,92 @@
+"""Packing benchmark: collective rearrangement of cylinders of aspect ratio 2 with the
+thesis' radii (uniform in 1.28-3.02 mm, as ``dem compress`` packs them), the packer now
+against the one before the neighbour rows (:mod:`benchmarks.baseline_packer`), side by
+side in one run, each pack in a fresh process with the thread count it names (its
+peak memory is that process's; a small pack first compiles or loads the kernels, so
+compiling is not timed).
+
+``timing`` rows: wall and CPU seconds, particles per wall second, iterations, stages
+and list builds, per diameter (50, 100 and 200 mm), packer and thread count.
+``statistics`` rows: the same packings' statistics, and further seeds of the 50 mm
+cylinder: particle count, porosity, mean radius, the Kolmogorov-Smirnov p-value against
+the imposed uniform distribution, bonds per particle at a contact radius multiplier of
+1.2 and the fabric's eigenvalue spread (anisotropy) of that network.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).parent
+
+_CHILD = """
+import json, sys, time
+import numpy as np
+from scipy.stats import kstest
+from benchmarks.memory import peak_mib
+from benchmarks.baseline_packer import BaselineCollectiveRearrangement
+from dem.packing import BoxMould, CollectiveRearrangement, CylinderMould
+which, diameter, seed = sys.argv[1], float(sys.argv[2]), int(sys.argv[3])
+cls = CollectiveRearrangement if which == "now" else BaselineCollectiveRearrangement
+cls(1.28e-3, 3.02e-3).pack(BoxMould.from_size(0.02), seed=1)  # compile or load kernels
+t, c = time.perf_counter(), time.process_time()
+p = cls(1.28e-3, 3.02e-3).pack(CylinderMould(diameter, 2 * diameter), seed=seed)
+wall, cpu = time.perf_counter() - t, time.process_time() - c
+rep, r = p.report, p.radii
+print(json.dumps({"particles": p.n, "wall_s": wall, "cpu_s": cpu,
+  "pack_s": rep.packer["time_s"], "iterations": rep.packer["iterations"],
+  "stages": rep.packer["stages"], "list_builds": rep.packer.get("list_builds"),
+  "porosity": rep.porosity, "r_mean_mm": 1e3 * float(r.mean()),
+  "ks_p": float(kstest(r, "uniform", args=(1.28e-3, 3.02e-3 - 1.28e-3)).pvalue),
+  "bonds_per_particle_eta_1.2": rep.coordination_eta[1.2],
+  "anisotropy_eta_1.2": rep.anisotropy, "peak_rss_MiB": peak_mib()}))
+"""
+
+
+def _pack(which: str, diameter: float, seed: int, threads: int, timeout: float) -> dict:
+    """One pack in a fresh process; its JSON line, or why there is none."""
+    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
+    head = {"packer": which, "diameter_mm": round(1e3 * diameter), "seed": seed,
+            "threads": threads}
+    try:
+        p = subprocess.run([sys.executable, "-c", _CHILD, which, str(diameter), str(seed)],
+                           capture_output=True, text=True, timeout=timeout, cwd=HERE.parent,
+                           env=env)
+    except subprocess.TimeoutExpired:
+        return {**head, "skipped": f"over {timeout:.0f} s"}
+    line = [x for x in p.stdout.splitlines() if x.startswith("{")]
+    if not line:
+        return {**head, "skipped": p.stderr[-600:]}
+    r = json.loads(line[-1])
+    r["particles_per_s"] = r["particles"] / r["wall_s"]
+    return {**head, **r}
+
+
+def bench_packing(quick: bool) -> dict:
+    """Times the packer now (one and two threads; at 200 mm two only) and before (one
+    thread: it has no parallel kernel; not at 200 mm, where it takes a quarter of an
+    hour, unless ``DEM_BENCH_BASELINE_200=1``) on the 50, 100 and 200 mm cylinders,
+    then compares their statistics on seeds 1-4 of the 50 mm cylinder."""
+    diameters = (0.05, 0.1) if quick else (0.05, 0.1, 0.2)
+    timing = []
+    for d in diameters:
+        if d < 0.15 or os.environ.get("DEM_BENCH_BASELINE_200") == "1":
+            timing.append(_pack("before", d, 1, 1, 3600))
+        for threads in (1, 2) if d < 0.15 else (2,):
+            timing.append(_pack("now", d, 1, threads, 3600))
+    stats = [r for r in timing if r.get("threads") == 1 and "skipped" not in r]
+    for seed in (2, 3) if quick else (2, 3, 4):
+        for which in ("before", "now"):
+            stats.append(_pack(which, 0.05, seed, 1, 600))
+    keys = ("packer", "diameter_mm", "seed", "particles", "porosity", "r_mean_mm", "ks_p",
+            "bonds_per_particle_eta_1.2", "anisotropy_eta_1.2")
+    cols = ("packer", "diameter_mm", "seed", "threads", "particles", "wall_s", "cpu_s",
+            "particles_per_s", "iterations", "stages", "list_builds", "peak_rss_MiB",
+            "skipped")
+    return {"rows": [{k: r[k] for k in cols if k in r} for r in timing],
+            "statistics": [{k: r[k] for k in keys if k in r} for r in stats
+                           if "skipped" not in r]}

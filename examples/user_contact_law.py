@@ -30,7 +30,7 @@ from dem.walls import MeshWall
 
 @nb.njit(cache=True)
 def linear_spring_dashpot(params, row, hist, c, overlap, n, vn, vt, wi, wj, ri, rj, reff,
-                          meff, dt):
+                          meff, dt, i, j, cp):
     """Normal ``k_n delta + c_n d(delta)/dt``, tangential spring ``k_t`` capped by Coulomb."""
     kn, zeta, kt, mu = params[row, 0], params[row, 1], params[row, 2], params[row, 3]
     fn = kn * overlap + 2.0 * zeta * math.sqrt(kn * meff) * vn

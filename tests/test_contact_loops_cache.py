@@ -77,9 +77,9 @@ def test_kernel_without_an_importable_name_still_runs():
 
     @nb.njit
     def local_kernel(params, row, hist, c, overlap, n, vn, vt, wi, wj, ri, rj, reff, meff,
-                     dt):
+                     dt, i, j, cp):
         return inner(params, row, hist, c, overlap, n, vn, vt, wi, wj, ri, rj, reff, meff,
-                     dt)
+                     dt, i, j, cp)
 
     assert kt.kernel_name(local_kernel) is None
 

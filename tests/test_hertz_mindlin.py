@@ -252,7 +252,7 @@ def test_history_rotated_into_tangent_plane_keeps_length():
     hist = np.array([[1e-6, 0.0, 1e-6, 0, 0, 0]])  # has a normal component along z
     n = (0.0, 0.0, 1.0)
     hertz_mindlin_force(_params(mu=1e6), 0, hist, 0, 1e-5, n, 0.0, (0, 0, 0), (0, 0, 0),
-                        (0, 0, 0), R, R, R / 2, 0.01, 1e-6)
+                        (0, 0, 0), R, R, R / 2, 0.01, 1e-6, 0, 1, (0.0, 0.0, 0.0))
     assert hist[0, 2] == pytest.approx(0.0, abs=1e-20)
     assert np.linalg.norm(hist[0, :3]) == pytest.approx(math.sqrt(2) * 1e-6, rel=1e-12)
 
@@ -262,7 +262,7 @@ def test_coulomb_cut_back():
     hist = np.array([[5e-5, 0.0, 0.0, 0, 0, 0]])
     fn, ft, _, _ = hertz_mindlin_force(_params(mu=mu, e=1.0), 0, hist, 0, ov, (0, 0, 1.0), 0.0,
                                        (0.0, 0, 0), (0, 0, 0), (0, 0, 0), R, R, reff, 0.01,
-                                       1e-7)
+                                       1e-7, 0, 1, (0.0, 0.0, 0.0))
     st = 8 * 4e8 * math.sqrt(reff * ov)
     assert fn == pytest.approx(4 / 3 * 1e9 * math.sqrt(reff) * ov**1.5, rel=1e-12)
     assert np.linalg.norm(ft) == pytest.approx(mu * fn, rel=1e-12)

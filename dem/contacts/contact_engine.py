@@ -9,7 +9,7 @@ engine turns those into loads on both bodies and gathers them race-free.
 Kernel contract (a ``numba.njit`` function)::
 
     fn, ft, ti, tj = kernel(params, row, hist, c, overlap, n, vn, vt, wi, wj,
-                            ri, rj, reff, meff, dt)
+                            ri, rj, reff, meff, dt, i, j, cp)
 
 ``params[row]`` is the law's parameter row of the material pair; ``hist[c]``
 the contact's history (kept across list rebuilds, zeroed when the contact
@@ -17,7 +17,9 @@ ends); ``overlap`` > 0 (m); ``n`` unit normal from body i to body j (tuple);
 ``vn`` the approach speed d(overlap)/dt (m/s); ``vt`` the tangential slip
 velocity of i relative to j at the contact point (tuple, m/s); ``wi``, ``wj``
 angular velocities (rad/s); ``ri``, ``rj`` radii (``rj = 0`` for a wall);
-``reff``, ``meff`` R* and m* (m, kg); ``dt`` (s). The force on i is
+``reff``, ``meff`` R* and m* (m, kg); ``dt`` (s); ``i``, ``j`` the particle ids (for a
+wall contact ``j = -1 - k``, ``k`` the wall primitive); ``cp`` the contact point (tuple,
+m). The force on i is
 ``-fn n + ft`` (on j the opposite); ``ti``, ``tj`` are torques added to i and j.
 
 Reference overlaps (spec section 5, stress-free start): a particle pair given a

@@ -57,8 +57,9 @@ def pp_loop(active, ci, cj, ov0, pos, vel, omega, radius, mass, material, nmat, 
         reff = ri * rj / (ri + rj)
         meff = mass[i] * mass[j] / (mass[i] + mass[j])
         row = material[i] * nmat + material[j]
+        cp = (pos[i, 0] + ai * n[0], pos[i, 1] + ai * n[1], pos[i, 2] + ai * n[2])
         fn, ft, ti, tj = kernel(params, row, hist, b, oe, n, vn, vt, wi, wj, ri, rj,
-                                reff, meff, dt)
+                                reff, meff, dt, i, j, cp)
         fi = (-fn * n[0] + ft[0], -fn * n[1] + ft[1], -fn * n[2] + ft[2])
         mi = cross((ai * n[0], ai * n[1], ai * n[2]), fi)
         mj = cross((aj * n[0], aj * n[1], aj * n[2]), fi)  # (-aj n) x (-fi)
@@ -120,8 +121,9 @@ def pw_loop(wp, wk, npl, plane_pt, plane_n, verts, faces, face_edges, edge_ptr,
         vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2]
         vt = (vr[0] - vn * n[0], vr[1] - vn * n[1], vr[2] - vn * n[2])
         row = material[p] * nmat + prim_mat[k]
+        cp = (x[0] + arm * n[0], x[1] + arm * n[1], x[2] + arm * n[2])
         fn, ft, ti, _ = kernel(params, row, hist, b, ov, n, vn, vt, wi, zero, r, 0.0, r,
-                               mass[p], dt)
+                               mass[p], dt, p, -1 - k, cp)
         fi = (-fn * n[0] + ft[0], -fn * n[1] + ft[1], -fn * n[2] + ft[2])
         mi = cross((arm * n[0], arm * n[1], arm * n[2]), fi)
         for m in range(3):
@@ -129,7 +131,7 @@ def pw_loop(wp, wk, npl, plane_pt, plane_n, verts, faces, face_edges, edge_ptr,
             out[row0 + b, 3 + m] = mi[m] + ti[m]
             out[row0 + b, 6 + m] = 0.0
             out[row0 + b, 9 + m] = 0.0
-            cpoint[b, m] = x[m] + arm * n[m]
+            cpoint[b, m] = cp[m]
         overlap_out[b] = ov
         touching += 1
     return touching

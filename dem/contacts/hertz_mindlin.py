@@ -52,7 +52,7 @@ def damping_ratio(e) -> np.ndarray:
 
 @nb.njit(cache=True)
 def hertz_mindlin_force(params, row, hist, c, overlap, n, vn, vt, wi, wj, ri, rj, reff,
-                        meff, dt):
+                        meff, dt, i, j, cp):
     """HMCM pair kernel (contract in :mod:`dem.contacts.contact_engine`)."""
     es = params[row, 0]
     gs = params[row, 1]

@@ -10,6 +10,9 @@ measurement). Sections:
 
 kernel     bond-steps/s of the TBBM kernels (old vs new, 1 and 2 threads, particle order)
 vector_width  the TBBM kernel with 512-bit against 256-bit vectors (one process each)
+bond_laws  a bond law written outside the package (examples/user_parallel_bond.py) against
+           the built-in TBBM and parallel bond: 9-particle cantilever (fused loop) and the
+           50 x 100 mm compression scene at equal dt, per step
 small      per-step cost of tiny structures: stage loop against the fused loop
 contacts   contact-steps/s of Hertz-Mindlin on a packed bed (search included)
 scaling    cost of a whole step against particle count (1,000 to 300,000)
@@ -647,7 +650,52 @@ print(json.dumps({"features": config.CPU_FEATURES, "bonds": law.n_bonds, "ns": r
     return {"rows": rows, "outputs_identical": same, "rounds": rounds}
 
 
+def bench_bond_laws(quick: bool) -> dict:
+    """Per-step cost of each bond law on the same scenes, in this process: the example's
+    user-written parallel bond, the built-in parallel bond and the TBBM."""
+    import importlib.util
+
+    from dem.lab import BondedMaterial, CompressionTest
+    from dem.lab.reference import default_cache
+    from dem.lab.specimens import small_cylinder
+
+    spec = importlib.util.spec_from_file_location(
+        "user_parallel_bond", HERE.parent / "examples" / "user_parallel_bond.py")
+    ex = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ex)
+    kn, ks, R = 2.0e13, 8.0e12, 0.05
+    laws = {"TBBM": lambda: dem.TimoshenkoBond(E=kn * 0.1, nu=0.25, radius=R),
+            "parallel bond (built in)": lambda: dem.contacts.ParallelBond(kn, ks, radius=R),
+            "parallel bond (user, example)": lambda: ex.MyParallelBond(kn, ks, R)}
+    rows = []
+    steps = 3000 if quick else 20000
+    for name, make in laws.items():
+        sim = ex.cantilever(make())
+        sim.dt = 1e-6  # equal dt for every law
+        w, c = best(lambda sim=sim: sim.run(steps), 3)
+        rows.append({"scene": "cantilever 9 p. (fused)", "law": name,
+                     "us_per_step_cpu": 1e6 * c / steps, "us_per_step_wall": 1e6 * w / steps})
+    specimen = small_cylinder(seed=1, cache=default_cache())
+    mat = BondedMaterial.reference(dt=2e-7)
+    nsteps = 200 if quick else 1000
+    for model in ("tbbm", "parallel_bond", "user_parallel_bond:MyParallelBond"):
+        sys.modules.setdefault("user_parallel_bond", ex)
+        test = CompressionTest(specimen, mat.with_(bond_model=model))
+        test.sim.run(50)  # compile and settle
+        w, c = best(lambda t=test: t.sim.run(nsteps), 3)
+        rows.append({"scene": f"compression 50 x 100 mm ({test.sim.state.n} p.)",
+                     "law": model, "us_per_step_cpu": 1e6 * c / nsteps,
+                     "us_per_step_wall": 1e6 * w / nsteps})
+    for scene in {r["scene"] for r in rows}:
+        base = next(r for r in rows if r["scene"] == scene and r["law"] in ("TBBM", "tbbm"))
+        for r in rows:
+            if r["scene"] == scene:
+                r["cost_vs_tbbm"] = r["us_per_step_cpu"] / base["us_per_step_cpu"]
+    return {"rows": rows, "note": "CPU time per step, best of 3; equal dt per scene"}
+
+
 SECTIONS = {"kernel": bench_kernel, "vector_width": bench_vector_width,
+            "bond_laws": bench_bond_laws,
             "small": bench_small, "contacts": bench_contacts, "scaling": bench_scaling,
             "skip": bench_skip, "accuracy": bench_accuracy, "stability": bench_stability,
             "energy": bench_energy, "compress": bench_compress,

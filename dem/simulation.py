@@ -93,7 +93,8 @@ class Simulation:
 
         Bonds are kept in the order given. Sorted by their lower then upper end (the
         order :func:`dem.bond_pairs` returns), neighbouring bonds touch neighbouring
-        particles' data; a shuffled list of 540,000 bonds runs its steps 1.6-2.2x slower."""
+        particles' data, which a shuffled list loses (the kernel section of
+        ``benchmarks/run.py`` times both)."""
         law.bind(self.state, i, j, **per_bond)
         self.bond_laws.append(law)
         self._invalidate()

@@ -44,28 +44,38 @@ def my_parallel_bond(p, h, l, l0, ai, aj, du, dth, tha, thb, dt):
 
 @register("bond", "my_parallel_bond")
 class MyParallelBond(dem.BondedLaw):
-    """``k_n``, ``k_s`` (Pa/m), bond radius ``R`` (m), strengths (Pa), ``beta``."""
+    """``k_n``, ``k_s`` (Pa/m), bond radius ``R`` (m; else ``lam min(r_A, r_B)``),
+    strengths (Pa), ``beta``."""
 
     name = "my_parallel_bond"
     n_history = 6
     stress_measures = (("tension", "Pa"), ("shear", "Pa"))
     strength_columns = ("tension", "shear")
 
-    def __init__(self, kn, ks, radius, tensile_strength=np.inf, shear_strength=np.inf,
-                 moment_factor=1.0):
-        self.kn, self.ks, self.R = float(kn), float(ks), float(radius)
+    def __init__(self, kn, ks, radius=None, tensile_strength=np.inf, shear_strength=np.inf,
+                 moment_factor=1.0, radius_multiplier=1.0):
+        self.kn, self.ks, self.R, self.lam = float(kn), float(ks), radius, radius_multiplier
         self.sigma_c, self.tau_c = float(tensile_strength), float(shear_strength)
         self.beta = float(moment_factor)
+
+    @classmethod
+    def from_material(cls, mat, mean_length):
+        """For ``BondedMaterial(bond_model="user_parallel_bond:MyParallelBond")``."""
+        kn = mat.E_b / mean_length
+        return cls(kn, kn / (2 * (1 + mat.nu_b)), None, mat.S_T, mat.S_S,
+                   radius_multiplier=mat.lam)
 
     def kernel(self):
         return my_parallel_bond
 
     def setup(self, state):
-        n, R = self.n_bonds, self.R
+        n = self.n_bonds
+        R = np.full(n, self.R) if self.R is not None else self.lam * np.minimum(
+            state.radius[self.i], state.radius[self.j])
         self.strength = np.tile([self.sigma_c, self.tau_c], (n, 1))
-        self.params = np.tile([self.kn, self.ks, math.pi * R**2, math.pi * R**4 / 4,
-                               math.pi * R**4 / 2, R, self.sigma_c, self.tau_c, self.beta],
-                              (n, 1))
+        self.params = np.column_stack([np.full(n, self.kn), np.full(n, self.ks), np.pi * R**2,
+                                       np.pi * R**4 / 4, np.pi * R**4 / 2, R,
+                                       self.strength, np.full(n, self.beta)])
 
     def stresses(self):
         p, h = self.params, self.hist

@@ -198,8 +198,8 @@ ROWS = 31  # rows of the block scratch (see corot_fast_chunk)
 
 
 # inlined into each caller, so the scratch stays the caller's own local array (as a
-# non-inlined function taking it as an argument the whole step took 81 against 28 ns per
-# bond-step)
+# non-inlined function taking it as an argument the whole step ran about three times
+# slower: benchmarks/results.md)
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def fast_block(t, live, b0, m, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea,
                 qeb, bowing):

@@ -2,7 +2,8 @@
 
 Every bond that breaks is logged once, in the step it breaks: step, time (s),
 failure mode (see :data:`dem.contacts.bonded_law.BOND_MODES`), which law and bond,
-its two particles and where it broke (m). The location is the point between
+its two particles, its stress over strength as it broke (:meth:`BondedLaw.break_ratios`)
+and where it broke (m). The location is the point between
 the two spheres on the line of centres, ``x_i + r_i / (r_i + r_j) (x_j - x_i)``,
 at the breaking step. Damage per particle is ``D_m = 1 - B / B0`` (spec
 section 9): intact bonds now over bonds at creation, NaN for a particle that
@@ -15,7 +16,7 @@ import numpy as np
 
 from .contacts.bonded_law import BOND_MODES
 
-_FIELDS = ("step", "time", "mode", "law", "bond", "i", "j", "x", "y", "z")
+_FIELDS = ("step", "time", "mode", "law", "bond", "i", "j", "ratio", "x", "y", "z")
 
 
 class BreakageLog:
@@ -45,18 +46,20 @@ class BreakageLog:
         rows[:, 4] = idx
         rows[:, 5] = i
         rows[:, 6] = j
-        rows[:, 7:10] = loc
+        rows[:, 7] = law.break_ratios(st, idx)
+        rows[:, 8:11] = loc
         self._chunks.append(rows)
         self.n += idx.size
         return int(idx.size)
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """Columns ``step, time, mode, law, bond, i, j`` and ``location`` (n, 3)."""
+        """Columns ``step, time, mode, law, bond, i, j, ratio`` (the bond's stress over
+        strength as it broke; NaN where the law cannot say) and ``location`` (n, 3)."""
         rows = np.concatenate(self._chunks) if self._chunks else np.zeros((0, len(_FIELDS)))
-        out = {k: rows[:, c] for c, k in enumerate(_FIELDS[:7])}
+        out = {k: rows[:, c] for c, k in enumerate(_FIELDS[:8])}
         for k in ("step", "mode", "law", "bond", "i", "j"):
             out[k] = out[k].astype(np.int64)
-        out["location"] = rows[:, 7:10]
+        out["location"] = rows[:, 8:11]
         return out
 
     def counts_by_mode(self) -> dict[str, int]:

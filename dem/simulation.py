@@ -404,6 +404,12 @@ class Simulation:
         """Hook called by the bond stage when bonds break: log them, and let the contact
         laws treat the freed pairs in this same step (breakage hands over to contact)."""
         idx = law.broken_at(self.step_count)
+        if idx.size != count:
+            raise RuntimeError(
+                f"bond law {law.name!r} ({type(law).__name__}) reported {count} bonds broken "
+                f"in step {self.step_count} but marked {idx.size} with that break_step: a law "
+                "that overrides compute() must mark intact, mode and break_step of each bond "
+                "it breaks (see dem.BondedLaw.compute)")
         self.breakage.record(self, law, idx)
         for c in self.contact_laws:
             if hasattr(c, "bonds_broken"):

@@ -161,7 +161,7 @@ def test_plate_crush_scene_loads_the_block_equally_from_both_plates(tmp_path):
     dt = scene.sim.dt
     np.testing.assert_allclose(rows["top_travel_mm"], 1000 * 0.15 * rows["step"] * dt,
                                rtol=1e-12)
-    np.testing.assert_allclose(rows["top_z"], 0.034 - 0.15 * rows["step"] * dt, rtol=1e-12)
+    np.testing.assert_allclose(rows["top_z_m"], 0.034 - 0.15 * rows["step"] * dt, rtol=1e-12)
     peak = int(np.argmax(rows["top_force_N"]))
     assert rows["top_force_N"][peak] > 1000.0
     # quasi-static up to the peak: the two plates carry the same load (0.5 % on average

@@ -67,13 +67,13 @@ def test_cantilever_against_closed_form(axis):
     assert sim.describe()[1].startswith("bonds: parallel_bond")
 
 
-def _loaded_pair(motion: np.ndarray, **kw):
+def _loaded_pair(motion: np.ndarray, law_class=ParallelBond, **kw):
     """Two spheres, A fixed, B driven at the constant velocity ``motion`` (6 dofs) until
     the bond breaks; returns the law, the peak normal force, shear force, twisting and
     bending moment the bond carried, and the simulation."""
     pos = np.array([[0.0, 0, 0], [0.1, 0, 0]])
     sim = dem.Simulation(dem.ParticleState(pos, radius=0.05, density=7850.0), dt=1e-6)
-    law = sim.add_bonds([0], [1], ParallelBond(KN, KS, radius=R, **kw))
+    law = sim.add_bonds([0], [1], law_class(KN, KS, radius=R, **kw))
     sim.fix(0, "all")
     sim.prescribe(1, "all", velocity=motion)
     peak = np.zeros(4)
@@ -126,6 +126,32 @@ def test_strength_met_within_one_percent(case):
     assert sim.breakage.n == 1 and sim.breakage.counts_by_mode()[
         dem.contacts.BOND_MODES[expect_mode]] == 1
     assert np.all(law.hist[0] == 0.0) and np.all(law.out[0] == 0.0)
+    ratio = sim.breakage.arrays()["ratio"][0]
+    assert 1.0 < ratio < 1.01  # the stress over strength as it broke
+
+
+def test_tbbm_breakage_log_gives_the_stress_ratio_and_a_forgetful_law_is_caught():
+    pos = np.array([[0.0, 0, 0], [0.01, 0, 0]])
+    sim = dem.Simulation(dem.ParticleState(pos, radius=0.005, density=2500.0), dt=1e-7)
+    law = sim.add_bonds([0], [1], dem.TimoshenkoBond(E=30e9, nu=0.2, radius=0.002,
+                                                     strength=(1e12, 5e6, 1e12)))
+    sim.fix(0, "all")
+    sim.prescribe(1, "all", velocity=(1e-2, 0, 0, 0, 0, 0))
+    sim.run(20000)
+    log = sim.breakage.arrays()
+    assert log["mode"].tolist() == [2]
+    assert 1.0 < log["ratio"][0] < 1.001
+
+    class Forgetful(ParallelBond):
+        def compute(self, state, dt, step, time):
+            n = super().compute(state, dt, step, time)
+            self.break_step[self.break_step == step] = -1  # forgets the bookkeeping
+            return n
+
+    theta = STRENGTH * INERTIA / R / (KN * INERTIA)
+    with pytest.raises(RuntimeError, match="must mark intact, mode and break_step"):
+        _loaded_pair(np.array((0, 0, 0, 0, theta / 3000e-6, 0)), law_class=Forgetful,
+                     tensile_strength=STRENGTH, shear_strength=1e12)
 
 
 def test_moment_factor_zero_ignores_bending_in_failure():

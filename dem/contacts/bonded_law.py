@@ -343,6 +343,12 @@ class BondedLaw:
         structure (:func:`dem.timestep.gershgorin_time_step`)."""
         return np.inf
 
+    def break_ratios(self, state, idx: np.ndarray) -> np.ndarray:
+        """Stress over strength of the bonds ``idx`` in the step they broke (called in that
+        step, before the integrator moves the particles): engine laws keep the kernel's
+        ``ratio`` of that step."""
+        return self.utilisation[idx].copy()
+
     def broken_at(self, step: int) -> np.ndarray:
         """Indices of the bonds that broke in ``step``."""
         return np.flatnonzero(self.break_step == step)

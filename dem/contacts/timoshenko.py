@@ -362,8 +362,10 @@ class TimoshenkoBond(BondedLaw):
 
     def stresses(self) -> np.ndarray:
         """Peak tensile, peak compressive and shear stress per bond (Pa), (n_bonds, 3)."""
-        f = self.local_forces()
-        area, inertia, polar, rb = self.geom.T
+        return self._stresses_of(self.local_forces(), self.geom)
+
+    def _stresses_of(self, f: np.ndarray, geom: np.ndarray) -> np.ndarray:
+        area, inertia, polar, rb = geom.T
         sN = f[:, 6] / area
         sMa = rb * np.hypot(f[:, 4], f[:, 5]) / inertia
         sMb = rb * np.hypot(f[:, 10], f[:, 11]) / inertia
@@ -371,6 +373,24 @@ class TimoshenkoBond(BondedLaw):
         sc = -np.minimum(sN - sMa, sN - sMb)
         tau = self.tau_factor * np.hypot(f[:, 1], f[:, 2]) / area + np.abs(f[:, 3]) * rb / polar
         return np.column_stack([st, sc, tau])
+
+    def break_ratios(self, state, idx: np.ndarray) -> np.ndarray:
+        """Stress over strength of the bonds ``idx`` in their breaking step, from the
+        configuration of that step (co-rotational; the incremental formulation has zeroed
+        the forces it integrated, so NaN)."""
+        if self.formulation != "corotational" or idx.size == 0:
+            return np.full(idx.size, np.nan)
+        rows = np.zeros((idx.size, 12))
+        geom = np.ascontiguousarray(self.geom[idx])
+        corot_loads_now(self.i[idx], self.j[idx], state.pos, state.quat, self.L0[idx],
+                        np.ascontiguousarray(self.k[idx]), geom,
+                        np.ascontiguousarray(self.strength[idx]), self.tau_factor,
+                        np.ascontiguousarray(self.qea[idx]), np.ascontiguousarray(self.qeb[idx]),
+                        self.bowing, np.ones(idx.size, bool), rows, False)
+        s = self._stresses_of(rows, geom)
+        strength = self.strength[idx]  # compression, tension, shear
+        return np.max(np.column_stack([s[:, 1] / strength[:, 0], s[:, 0] / strength[:, 1],
+                                       s[:, 2] / strength[:, 2]]), axis=1)
 
     def stiffness_triplets(self, state):
         from ..quaternion import quat_to_matrix

@@ -14,7 +14,9 @@ when
 - ``every`` steps have passed (an optional background rate).
 
 The first step (``initial``) and the last step (:meth:`~dem.io.base.Recorder.finish`)
-are recorded too. Frames are written in step order.
+are recorded too. Frames are written in step order, except the peak frame, which is
+written when the peak is confirmed, possibly after frames of later steps (rerun sorts
+by the step timeline; a CSV would not: event schedules suit the rerun recorder).
 """
 
 from __future__ import annotations
@@ -153,8 +155,6 @@ class Events:
                 self.release(rec)
         why = self.reason(sim, values)
         if why is not None:
-            if self._held is not None and self._held_step < sim.step_count:
-                self.release(rec)  # frames stay in step order; a later peak is held anew
             self.pending = why
             rec.write(sim)
 

@@ -69,9 +69,12 @@ def eurocode2_curve(strain: np.ndarray, fc: float, *, k: float | None = None) ->
 
 def plot_stress_strain(strain, stress, path: str | os.PathLike, *, fc: float | None = None,
                        k: float | None = None, label: str = "DEM",
-                       title: str = "Uniaxial compression") -> Path:
+                       title: str = "Uniaxial compression", travel_strain=None) -> Path:
     """Stress (Pa) against strain (contraction positive) beside the EC2 curve for the
-    same strength (``fc`` in Pa; default the peak of ``stress``). Returns the path."""
+    same strength (``fc`` in Pa; default the peak of ``stress``). ``travel_strain``: the
+    plates' travel over the initial height, drawn beside the measured strain, which adds
+    the plate overlaps (spec section 9) and so runs back where they shrink after the
+    peak. Returns the path."""
     eps = np.asarray(strain, float)
     sig = np.asarray(stress, float)
     if eps.shape != sig.shape or eps.size < 2:
@@ -79,7 +82,21 @@ def plot_stress_strain(strain, stress, path: str | os.PathLike, *, fc: float | N
                          f"{sig.shape}")
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    ax.plot(1e3 * eps, sig / 1e6, color="C0", lw=1.8, label=label)
+    ax.plot(1e3 * eps, sig / 1e6, color="C0", lw=1.8,
+            label=label if travel_strain is None else f"{label}: measured strain "
+            "(plate gap + overlaps)")
+    if travel_strain is not None:
+        trav = np.asarray(travel_strain, float)
+        if trav.shape != sig.shape:
+            raise InputError(f"travel_strain has shape {trav.shape}; stress has {sig.shape}")
+        ax.plot(1e3 * trav, sig / 1e6, color="C1", lw=1.0, ls="-.",
+                label="plate travel / initial height (includes the plate overlaps)")
+        back = np.flatnonzero(np.diff(eps) < 0)
+        if back.size:
+            ax.annotate("measured strain runs back:\nthe plate overlaps shrink\nas the "
+                        "specimen unloads", xy=(1e3 * eps[back[0]], sig[back[0]] / 1e6),
+                        xytext=(0.05, 0.55), textcoords="axes fraction", fontsize=8,
+                        arrowprops={"arrowstyle": "->", "color": "0.4"})
     peak = int(np.nanargmax(sig))
     fc_pa = float(sig[peak]) if fc is None else float(fc)
     if fc_pa > 0:
@@ -102,7 +119,8 @@ def plot_stress_strain(strain, stress, path: str | os.PathLike, *, fc: float | N
 
 # --------------------------------------------------------------------------- bonds
 def plot_broken_bonds(x, counts: Mapping[str, np.ndarray], path: str | os.PathLike, *,
-                      xlabel: str = "strain (\u2030)", x_scale: float = 1e3,
+                      xlabel: str = "strain (\u2030, contraction positive)",
+                      x_scale: float = 1e3,
                       total_bonds: int | None = None, title: str = "Broken bonds") -> Path:
     """Cumulative broken bonds per failure mode (``counts[mode]``) against ``x`` (strain by
     default, shown in per mille); with ``total_bonds`` a second axis gives percent."""
@@ -125,7 +143,7 @@ def plot_broken_bonds(x, counts: Mapping[str, np.ndarray], path: str | os.PathLi
     ax.set_ylabel("broken bonds")
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left")
     if total_bonds:
         sec = ax.secondary_yaxis("right", functions=(lambda v: 100.0 * v / total_bonds,
                                                      lambda p: p * total_bonds / 100.0))
@@ -136,9 +154,13 @@ def plot_broken_bonds(x, counts: Mapping[str, np.ndarray], path: str | os.PathLi
 # --------------------------------------------------------------------------- damage
 def plot_damage_slice(positions, radii, damage, path: str | os.PathLike, *,
                       normal: str = "y", at: float | None = None,
-                      thickness: float | None = None, title: str | None = None) -> Path:
-    """Particles whose centres lie within ``thickness`` (default the mean diameter) of the
-    plane ``normal = at`` (default the middle), drawn to scale and coloured by damage."""
+                      thickness: float | None = None, title: str | None = None,
+                      plane: tuple | None = None, plane_label: str = "fitted failure plane"
+                      ) -> Path:
+    """Particles whose centres lie within a slab ``thickness`` thick (m, default the mean
+    diameter) about the plane ``normal = at`` (default the middle), drawn to scale and
+    coloured by damage; the slab is given in the title. ``plane``: ``(point, unit
+    normal)`` of a plane (a fitted failure plane) drawn where it cuts the slice."""
     axes = {"x": 0, "y": 1, "z": 2}
     if normal not in axes:
         raise InputError(f"normal = {normal!r} is not one of ('x', 'y', 'z')")
@@ -173,42 +195,153 @@ def plot_damage_slice(positions, radii, damage, path: str | os.PathLike, *,
     names = "xyz"
     ax.set_xlabel(f"{names[u]} (m)")
     ax.set_ylabel(f"{names[v]} (m)")
-    ax.set_title(title or f"damage 1 - B/B0, slice {normal} = {at:.3g} m")
-    fig.colorbar(coll, ax=ax, label="damage", shrink=0.8)
+    slab = (f"particle centres within {normal} = {1e3 * at:.1f} mm \u00b1 {1e3 * half:.2g} mm"
+            f" (a {2e3 * half:.2g} mm thick slab)")
+    ax.set_title(f"{title or 'damage 1 - B/B0'}\n{slab}", fontsize=9)
+    if plane is not None:
+        p0, n = (np.asarray(plane[0], float), np.asarray(plane[1], float))
+        xlim, ylim = ax.get_xlim(), ax.get_ylim()
+        line = _plane_in_slice(p0, n, a, u, v, at, xlim, ylim)
+        if line is not None:
+            ax.plot(*line, color="C0", lw=2.0, ls="--", label=plane_label)
+            ax.set_xlim(xlim)
+            ax.set_ylim(ylim)
+            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), fontsize=8,
+                      frameon=False)
+    fig.colorbar(coll, ax=ax, label="damage 1 - B/B0 (0 intact, 1 every bond broken)",
+                 shrink=0.8)
     return _save(fig, path)
 
 
+def _plane_in_slice(p0: np.ndarray, n: np.ndarray, a: int, u: int, v: int, at: float,
+                    xlim, ylim) -> tuple[np.ndarray, np.ndarray] | None:
+    """The segment where the plane ``n . (p - p0) = 0`` cuts the slice ``p[a] = at``,
+    inside the axes' limits; ``None`` when the plane is parallel to the slice."""
+    if not np.all(np.isfinite(n)) or np.hypot(n[u], n[v]) < 1e-9:
+        return None
+    c = n[u] * p0[u] + n[v] * p0[v] - n[a] * (at - p0[a])  # n_u x + n_v y = c
+    if abs(n[v]) >= abs(n[u]):
+        x = np.array(xlim, float)
+        y = (c - n[u] * x) / n[v]
+    else:
+        y = np.array(ylim, float)
+        x = (c - n[v] * y) / n[u]
+    return x, y
+
+
 # --------------------------------------------------------------------------- series
+#: unit suffixes of series names (``tip_uy_mm``, ``load_N``) -> the unit an axis shows
+UNIT_SUFFIXES = {"mm_s": "mm/s", "m_s": "m/s", "mm": "mm", "um": "\u00b5m", "m": "m",
+                 "kN": "kN", "N": "N", "MPa": "MPa", "kPa": "kPa", "Pa": "Pa", "J": "J",
+                 "ms": "ms", "s": "s", "deg": "\u00b0", "rad": "rad", "Nm": "N m",
+                 "percent": "%"}
+#: name endings of dimensionless counts (``floor_contacts``)
+_COUNTS = ("contacts", "count", "bonds", "particles")
+#: the standard columns of a recorder CSV: axis label
+_STANDARD_LABELS = {"kinetic_energy": "kinetic energy (J)", "max_speed": "fastest particle (m/s)"}
+
+
+def series_label(name: str) -> str:
+    """Axis label of a series: ``tip_uy_mm`` -> ``tip uy (mm)``, ``load_N`` -> ``load (N)``,
+    ``floor_contacts`` -> ``floor contacts (count)``; a name without a unit suffix (see
+    :data:`UNIT_SUFFIXES`) is marked ``(no unit)``."""
+    if name in _STANDARD_LABELS:
+        return _STANDARD_LABELS[name]
+    for word in _COUNTS:
+        if name.endswith(word):
+            return f"{name.replace('_', ' ')} (count)"
+    for suffix in sorted(UNIT_SUFFIXES, key=len, reverse=True):
+        if name.endswith("_" + suffix) and len(name) > len(suffix) + 1:
+            stem = name[: -len(suffix) - 1]
+            return f"{stem.replace('_', ' ')} ({UNIT_SUFFIXES[suffix]})"
+    return f"{name.replace('_', ' ')} (no unit)"
+
+
+def _spike(v: np.ndarray) -> tuple[float, float] | None:
+    """``(low, high)`` of the settled second half of ``v`` when an earlier spike would
+    flatten it (the full range is over 20 times the settled range and its level)."""
+    v = v[np.isfinite(v)]
+    if v.size < 8:
+        return None
+    late = v[v.size // 2:]
+    lo, hi = float(late.min()), float(late.max())
+    scale = max(hi - lo, abs(float(np.median(late))), 1e-300)
+    if float(v.max() - v.min()) <= 20.0 * scale:
+        return None
+    pad = 0.25 * max(hi - lo, 0.05 * abs(hi), 1e-12)
+    return lo - pad, hi + pad
+
+
 def plot_series(data: Mapping[str, np.ndarray], path: str | os.PathLike, *,
                 title: str = "") -> Path:
     """Panels of a recorder CSV (``dem.io.read_csv``) against simulated time: kinetic
-    energy, broken bonds by mode, and every other column."""
+    energy, broken bonds by mode, and every other column, labelled with the unit its
+    name ends in (:func:`series_label`). A displacement-driven run (a column whose name
+    contains ``travel``) gets a first panel of every force column (``force`` or ``load``
+    in the name) against that travel. A column whose end would be flattened by an
+    earlier spike (an impact) gets a second panel zoomed on its settled end. Broken bonds
+    are drawn when the run has bonds."""
     if "time" not in data:
         raise InputError("series data needs a 'time' column")
     t = np.asarray(data["time"], float)
     standard = {"step", "time", "kinetic_energy", "max_speed", "bonds_intact"} | {
         f"broken_{m}" for m in _MODE_ORDER}
     extra = [k for k in data if k not in standard]
-    panels = (["kinetic_energy"] if "kinetic_energy" in data else []) + (
-        ["broken"] if "broken_tension" in data else []) + extra
+    travel = next((k for k in extra if "travel" in k), None)
+    forces = [k for k in extra if ("force" in k or "load" in k) and k != travel]
+    panels: list[tuple[str, str]] = []
+    if travel is not None and forces:
+        panels.append(("against_travel", travel))
+    panels += [("series", "kinetic_energy")] if "kinetic_energy" in data else []
+    bonded = "broken_tension" in data and (np.any(np.asarray(data.get("bonds_intact", 0)))
+                                           or any(np.any(data[f"broken_{m}"]) for m in
+                                                  _MODE_ORDER if f"broken_{m}" in data))
+    panels += [("broken", "")] if bonded else []
+    for k in extra:
+        panels.append(("series", k))
+        if _spike(np.asarray(data[k], float)) is not None:
+            panels.append(("zoom", k))
     if not panels:
         raise InputError("series data has no column to plot besides step and time")
     plt = _pyplot()
-    fig, axs = plt.subplots(len(panels), 1, figsize=(6.4, 2.2 * len(panels)), sharex=True,
-                            squeeze=False)
-    for ax, name in zip(axs[:, 0], panels):
-        if name == "broken":
+    fig = plt.figure(figsize=(6.4, 2.3 * len(panels)), layout="constrained")
+    axs = fig.subplots(len(panels), 1, squeeze=False)[:, 0]
+    time_axes = []
+    for ax, (kind, name) in zip(axs, panels):
+        if kind == "against_travel":
+            x = np.asarray(data[name], float)
+            for k, f in enumerate(forces):
+                ax.plot(x, data[f], color=f"C{k}", label=series_label(f))
+            ax.set_xlabel(series_label(name))
+            ax.set_ylabel("force (N)" if all(f.endswith("_N") for f in forces)
+                          else "force")
+            ax.set_title("force against travel (the run is displacement-driven)",
+                         fontsize=9)
+            ax.legend(fontsize=7, loc="best")
+            ax.grid(alpha=0.3)
+            continue
+        time_axes.append(ax)
+        if kind == "broken":
             for k, mode in enumerate(_MODE_ORDER, start=1):
                 c = data.get(f"broken_{mode}")
                 if c is not None and (mode != "other" or np.any(c)):
                     ax.plot(t, c, color=MODE_COLOURS[k] / 255.0, label=mode)
             ax.set_ylabel("broken bonds")
-            ax.legend(fontsize=7)
+            ax.legend(fontsize=7, loc="upper left")
         else:
-            ax.plot(t, data[name], color="C0")
-            ax.set_ylabel(name.replace("_", " ") + (" (J)" if name == "kinetic_energy" else ""))
+            v = np.asarray(data[name], float)
+            ax.plot(t, v, color="C0")
+            ax.set_ylabel(series_label(name))
+            if kind == "zoom":
+                lo, hi = _spike(v)
+                ax.set_ylim(lo, hi)
+                ax.set_title(f"{series_label(name)}: zoom on the settled end (the peak of "
+                             f"{np.nanmax(v):.3g} is off this scale)", fontsize=9)
         ax.grid(alpha=0.3)
-    axs[-1, 0].set_xlabel("time (s)")
+    for ax in time_axes:
+        ax.set_xlabel("time (s)")
+        if ax is not time_axes[0]:
+            ax.sharex(time_axes[0])
     if title:
-        axs[0, 0].set_title(title)
+        fig.suptitle(title)
     return _save(fig, path)

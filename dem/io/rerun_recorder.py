@@ -105,7 +105,10 @@ class RerunRecorder(Recorder):
     bonds_every
         Log the bond lines and their values at most every ``bonds_every`` steps (and at
         the first, peak and last frame); ``None``: every frame. Bonds are most of a
-        frame's size; particles, damage and cracks are in every frame.
+        frame's size; particle colours, values and cracks are in every frame.
+    position_tolerance
+        Log the particle positions again only when one has moved by more than this (m)
+        since they were last logged (default 0: when any moved at all).
     application_id, recording_id
         Rerun identifiers; files with the same recording id merge in the viewer.
     """
@@ -119,12 +122,18 @@ class RerunRecorder(Recorder):
                  series: Mapping[str, Callable[..., float]] | None = None,
                  every: int | None = None, interval: float | None = None, initial: bool = True,
                  events=None, bonds_every: int | None = None,
+                 position_tolerance: float = 0.0,
                  application_id: str = "dem", recording_id: str | None = None):
         super().__init__(every=every, interval=interval, initial=initial, events=events)
         if bonds_every is not None:
             check_range("bonds_every", bonds_every, 1, None)
         self.bonds_every = None if bonds_every is None else int(bonds_every)
         self._bond_step = -1  # step of the last frame with bond lines
+        self.position_tolerance = float(check_range("position_tolerance", position_tolerance,
+                                                    0.0, None))
+        self._logged_pos: np.ndarray | None = None  # particle positions last logged
+        self._logged_step = -1
+        self._crack_step = -1  # step of the last frame whose cracks were logged
         self._key_next = False
         if colour_by not in PARTICLE_COLOURS:
             raise InputError(f"colour_by = {colour_by!r} is not one of {PARTICLE_COLOURS}")
@@ -290,14 +299,20 @@ class RerunRecorder(Recorder):
             self._pending_header = None
         pos = frame["pos"]
         cols = frame["particle_colours"]
-        rec.log("world/particles", rr.Points3D.from_fields(
-            positions=pos, **({} if cols is None else {"colors": cols})))
+        fields = {} if cols is None else {"colors": cols}
+        old = self._logged_pos
+        if (old is None or old.shape != pos.shape or frame["step"] < self._logged_step
+                or not np.all(np.abs(pos - old) <= self.position_tolerance)):
+            fields["positions"] = pos
+            self._logged_pos, self._logged_step = pos, frame["step"]
+        if fields:
+            rec.log("world/particles", rr.Points3D.from_fields(**fields))
         rec.log("world/particles", rr.AnyValues(
             damage=frame["damage"], speed=frame["speed"], displacement=frame["displacement"]))
         if "intact" in frame:
             if "live" in frame:
                 self._log_bonds(frame)
-                self._bond_step = frame["step"]
+                self._bond_step = max(self._bond_step, frame["step"])
             self._log_cracks(frame)
         for name, verts, faces in frame["walls"]:
             old = self._wall_cache.get(name)
@@ -359,7 +374,7 @@ class RerunRecorder(Recorder):
         return out
 
     def _new_cracks(self, frame: dict) -> np.ndarray:
-        """Bonds first seen broken in this frame (frames are written in step order)."""
+        """Bonds first seen broken in this frame (cracks are logged in step order)."""
         intact = frame["intact"]
         if self._broken_seen is None or self._broken_seen.size != intact.size:
             self._broken_seen = np.zeros(intact.size, bool)
@@ -394,6 +409,9 @@ class RerunRecorder(Recorder):
         import rerun as rr
 
         rec = self.stream
+        if frame["step"] < self._crack_step:
+            return  # a held (peak) frame written late: its cracks are in the later frames
+        self._crack_step = frame["step"]
         new = self._new_cracks(frame)
         if not new.any():
             return

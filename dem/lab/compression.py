@@ -49,9 +49,10 @@ PARTICLE, PLATE = 0, 1  # material indices
 #: stress): each time another ``broken`` of all bonds has broken or the stress has moved
 #: by ``stress_MPa``, checked ``checks_per_sample`` times per sample of the curve; bond
 #: lines in a frame at most every ``bonds_every_samples`` samples (they are most of the
-#: file), particles, damage and cracks in every frame
-RECORD_EVENTS = {"broken": 0.006, "stress_MPa": 4.0, "checks_per_sample": 5,
-                 "bonds_every_samples": 20}
+#: file), particle colours, values and cracks in every frame, and the positions again
+#: once a particle has moved by ``position_tolerance_radii`` of the smallest radius
+RECORD_EVENTS = {"broken": 0.004, "stress_MPa": 3.0, "checks_per_sample": 10,
+                 "bonds_every_samples": 30, "position_tolerance_radii": 0.05}
 
 
 def specimen_area(packing: Packing, area: float | None = None) -> float:
@@ -202,7 +203,9 @@ class CompressionTest:
                         broken=ev["broken"], peak="stress_MPa",
                         changes={"stress_MPa": (series["stress_MPa"], ev["stress_MPa"])})
         return RerunRecorder(self.record, events=events,
-                             bonds_every=ev["bonds_every_samples"] * self.sample_every, **look)
+                             bonds_every=ev["bonds_every_samples"] * self.sample_every,
+                             position_tolerance=ev["position_tolerance_radii"]
+                             * float(self.sim.state.radius.min()), **look)
 
     def live(self, sim) -> dict[str, float]:
         """The monitor's measures (stress, strain...) at the current step, without

@@ -16,6 +16,10 @@ linear stiffness, so it is run dynamically to rest with global damping. The
 EDEM bond is calibrated the usual way, ``k_n = E / L``, ``k_t = G / L``, with the
 bond radius of the beam, so where the two agree they should.
 
+It ends with every registered bond model (the parallel bond too) on a cantilever and the
+pinched ring against beam theory, :func:`dem.verification.bond_models.compare_structures`;
+``dem compress --bond-models tbbm,edem,parallel_bond`` compares them on concrete.
+
     python examples/legacy_vs_tbbm.py            # tables, and legacy_vs_tbbm.png
     python examples/legacy_vs_tbbm.py --quick    # fewer discretisations
 
@@ -281,6 +285,10 @@ def main(argv=None) -> None:
         fig.tight_layout()
         fig.savefig(args.png, dpi=120)
         print(f"\nfigure written to {args.png}")
+    from dem.verification.bond_models import compare_structures, table
+
+    print("\nEvery registered bond model against beam theory (dem.verification.bond_models)")
+    print(table(compare_structures(("tbbm", "edem", "parallel_bond"))))
 
 
 if __name__ == "__main__":

@@ -168,6 +168,15 @@ class BondedLaw:
         raise NotImplementedError(f"{cls.__name__} cannot be built from a BondedMaterial: "
                                   "define the classmethod from_material(mat, mean_length)")
 
+    @classmethod
+    def from_beam(cls, E: float, nu: float, radius: float, length: float) -> BondedLaw:
+        """An unbound, unbreakable law standing for a circular elastic beam of modulus ``E``
+        (Pa), Poisson's ratio ``nu``, radius ``radius`` (m) between particles ``length``
+        (m) apart, by the law's usual calibration: what the structural comparisons of
+        bond models (:func:`dem.verification.bond_models.compare_structures`) build."""
+        raise NotImplementedError(f"{cls.__name__} defines no from_beam(E, nu, radius, "
+                                  "length)")
+
     def assign_material_strengths(self, mat) -> None:  # noqa: B027 (optional hook)
         """Draw this bound law's strengths from the material (its means, CoVs, seed and
         distribution), as the compression test does after bonding."""

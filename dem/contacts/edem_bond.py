@@ -198,6 +198,11 @@ class EdemBond(BondedLaw):
         ``R_b = lam min(r_A, r_B)``."""
         return cls.from_modulus(mat.E_b, mat.nu_b, mean_length, radius_scale=mat.lam)
 
+    @classmethod
+    def from_beam(cls, E: float, nu: float, radius: float, length: float) -> EdemBond:
+        """``k_n = E / L``, ``k_t = G / L`` with the beam's radius (the usual calibration)."""
+        return cls.from_modulus(E, nu, length, radius=radius)
+
     def assign_material_strengths(self, mat) -> None:
         """``sigma_max``, ``tau_max`` per bond: the TBBM's tensile and shear strengths drawn
         as for the TBBM (same seed, CoVs and distribution), so both models see the same

@@ -123,6 +123,12 @@ class ParallelBond(BondedLaw):
                    tensile_strength=mat.S_T, shear_strength=mat.S_S,
                    cov=(mat.cov_T, mat.cov_S), seed=int(mat.seed))
 
+    @classmethod
+    def from_beam(cls, E: float, nu: float, radius: float, length: float) -> ParallelBond:
+        """``k_n = E / L``, ``k_s = G / L`` with the beam's radius (PFC's calibration)."""
+        kn = E / length
+        return cls(kn, kn / (2.0 * (1.0 + nu)), radius=radius)
+
     def assign_material_strengths(self, mat) -> None:
         """The TBBM's tensile and shear draw of ``mat`` (its distribution), 1 mPa floor."""
         s = draw_strengths(self.n_bonds, (mat.S_C, mat.S_T, mat.S_S),

@@ -207,6 +207,11 @@ class TimoshenkoBond(BondedLaw):
                    seed=int(mat.seed), formulation=mat.formulation,
                    store_local_forces=mat.formulation == "incremental")
 
+    @classmethod
+    def from_beam(cls, E: float, nu: float, radius: float, length: float) -> TimoshenkoBond:
+        """The beam itself: ``E``, ``nu``, bond radius ``radius``, shear factor 10/9."""
+        return cls(E=E, nu=nu, radius=radius, shear_factor=10.0 / 9.0, breakable=False)
+
     def assign_material_strengths(self, mat) -> None:
         """The material's strength draw (its distribution), zero strengths raised to 1 mPa
         (a zero would divide in the failure test; such a bond breaks at its first load)."""

@@ -4,9 +4,10 @@ LLVM's tuning for Intel processors with AVX-512 prefers 256-bit vectors, because
 first of them (Skylake-SP, Cascade Lake, Cooper Lake) 512-bit instructions lower the
 clock. From Ice Lake on they do not, and the TBBM fast pass, whose arithmetic loop is
 bound by the latency of one bond's chain of operations, does more bonds per chain with
-wider vectors (the kernel section of ``benchmarks/run.py`` times both widths;
-``benchmarks/results.md`` has the figures). The results are the same to the last bit: the loop has no reduction,
-so the vector width changes which bonds share an instruction, not an operation.
+wider vectors (the vector_width section of ``benchmarks/run.py`` times both widths;
+``benchmarks/results.md`` has the figures). The results are the same to the last bit: the
+loop has no reduction, so the vector width changes which bonds share an instruction, not
+an operation.
 
 :func:`prefer_wide_vectors` adds ``-prefer-256-bit`` to the features numba compiles for.
 ``import dem`` calls it; it does nothing when ``DEM_VECTOR_WIDTH=256`` is set, when the

@@ -11,8 +11,8 @@ from dem.verification.bond_models import (
     CANT_N,
     CANT_P,
     CANT_RB,
-    E,
     NU,
+    E,
     compare_structures,
     table,
 )

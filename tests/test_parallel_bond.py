@@ -133,8 +133,8 @@ def test_strength_met_within_one_percent(case):
 def test_tbbm_breakage_log_gives_the_stress_ratio_and_a_forgetful_law_is_caught():
     pos = np.array([[0.0, 0, 0], [0.01, 0, 0]])
     sim = dem.Simulation(dem.ParticleState(pos, radius=0.005, density=2500.0), dt=1e-7)
-    law = sim.add_bonds([0], [1], dem.TimoshenkoBond(E=30e9, nu=0.2, radius=0.002,
-                                                     strength=(1e12, 5e6, 1e12)))
+    sim.add_bonds([0], [1], dem.TimoshenkoBond(E=30e9, nu=0.2, radius=0.002,
+                                               strength=(1e12, 5e6, 1e12)))
     sim.fix(0, "all")
     sim.prescribe(1, "all", velocity=(1e-2, 0, 0, 0, 0, 0))
     sim.run(20000)

@@ -63,6 +63,7 @@ def _pack(which: str, diameter: float, seed: int, threads: int, timeout: float) 
         return {**head, "skipped": p.stderr[-600:]}
     r = json.loads(line[-1])
     r["particles_per_s"] = r["particles"] / r["wall_s"]
+    print("packing", json.dumps({**head, **r}), flush=True)  # progress, row by row
     return {**head, **r}
 
 
@@ -72,16 +73,17 @@ def bench_packing(quick: bool) -> dict:
     hour, unless ``DEM_BENCH_BASELINE_200=1``) on the 50, 100 and 200 mm cylinders,
     then compares their statistics on seeds 1-4 of the 50 mm cylinder."""
     diameters = (0.05, 0.1) if quick else (0.05, 0.1, 0.2)
-    timing = []
+    timing, stats = [], []
     for d in diameters:
         if d < 0.15 or os.environ.get("DEM_BENCH_BASELINE_200") == "1":
             timing.append(_pack("before", d, 1, 1, 3600))
         for threads in (1, 2) if d < 0.15 else (2,):
             timing.append(_pack("now", d, 1, threads, 3600))
-    stats = [r for r in timing if r.get("threads") == 1 and "skipped" not in r]
-    for seed in (2, 3) if quick else (2, 3, 4):
-        for which in ("before", "now"):
-            stats.append(_pack(which, 0.05, seed, 1, 600))
+        if d == 0.05:  # further seeds of the small cylinder before the long packs
+            for seed in (2, 3) if quick else (2, 3, 4):
+                for which in ("before", "now"):
+                    stats.append(_pack(which, 0.05, seed, 1, 600))
+    stats = [r for r in timing if r.get("threads") == 1] + stats
     keys = ("packer", "diameter_mm", "seed", "particles", "porosity", "r_mean_mm", "ks_p",
             "bonds_per_particle_eta_1.2", "anisotropy_eta_1.2")
     cols = ("packer", "diameter_mm", "seed", "threads", "particles", "wall_s", "cpu_s",
@@ -90,3 +92,57 @@ def bench_packing(quick: bool) -> dict:
     return {"rows": [{k: r[k] for k in cols if k in r} for r in timing],
             "statistics": [{k: r[k] for k in keys if k in r} for r in stats
                            if "skipped" not in r]}
+
+
+def profile(which: str, diameter: float, seed: int = 1) -> dict:
+    """Seconds and calls of each part of one pack (``which`` is ``now`` or ``before``):
+    the packer's kernels and the wall query wrapped in clocks, in this process."""
+    import time
+    from collections import defaultdict
+
+    import numpy as np
+
+    import benchmarks.baseline_packer as before
+    import dem.packing.collective_rearrangement as now_mod
+    import dem.packing.moulds as moulds
+    import dem.packing.rearrangement_kernels as rk
+    from dem.packing import CylinderMould
+
+    seconds: dict = defaultdict(float)
+    calls: dict = defaultdict(int)
+
+    def clocked(f, label):
+        def g(*a, **k):
+            t = time.perf_counter()
+            r = f(*a, **k)
+            seconds[label] += time.perf_counter() - t
+            calls[label] += 1
+            return r
+        return g
+
+    moulds.CylinderMould.near_wall_distance = clocked(moulds.CylinderMould.near_wall_distance,
+                                                      "wall query")
+    if which == "now":
+        rk._VARIANTS = {k: tuple(clocked(f, k) for f in v) for k, v in rk._VARIANTS.items()}
+        rk.rows_halved = clocked(rk.rows_halved, "rows")
+        for name in ("push_off_walls", "worst_and_energy"):
+            setattr(now_mod, name, clocked(getattr(now_mod, name), name))
+        packer = now_mod.CollectiveRearrangement(1.28e-3, 3.02e-3)
+    else:
+        for name in ("_relax", "_move", "_removal", "pair_list"):
+            setattr(before, name, clocked(getattr(before, name), name.strip("_")))
+        packer = before.BaselineCollectiveRearrangement(1.28e-3, 3.02e-3)
+    t = time.perf_counter()
+    pos, radius, info = packer._pack(CylinderMould(diameter, 2 * diameter),
+                                     np.random.default_rng(seed))
+    total = time.perf_counter() - t
+    return {"packer": which, "diameter_mm": round(1e3 * diameter), "particles": radius.size,
+            "total_s": total, **{k: info[k] for k in ("iterations", "stage_iterations",
+                                                     "removal_rounds")},
+            "parts": {k: {"s": round(seconds[k], 3), "calls": calls[k],
+                          "ms_per_call": round(1e3 * seconds[k] / calls[k], 4)}
+                      for k in seconds}}
+
+
+if __name__ == "__main__":  # python -m benchmarks.packing now|before DIAMETER_M
+    print(json.dumps(profile(sys.argv[1], float(sys.argv[2])), indent=1))

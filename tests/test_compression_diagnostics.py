@@ -70,3 +70,27 @@ def test_diagnostic_plots_are_written(tmp_path):
     assert p.stat().st_size > 10_000 and q.stat().st_size > 10_000
     with pytest.raises(InputError, match="counts"):
         plot_bonds_per_particle(np.array([-1]), tmp_path / "bad.png")
+
+
+def test_orientation_at_peak_keeps_the_intact_bonds_at_the_highest_stress(tmp_path):
+    from types import SimpleNamespace
+
+    from dem.lab.diagnostics import OrientationAtPeak, inclination_shares, plot_bond_orientation
+
+    pos0 = np.array([[0, 0, 0], [0, 0, 1], [1, 0, 0]], float)
+    law = SimpleNamespace(i=np.array([0, 0]), j=np.array([1, 2]), intact=np.array([True, True]))
+    stresses = iter([1.0, 3.0, 2.0])
+    op = OrientationAtPeak(lambda sim: next(stresses), law)
+    sim = SimpleNamespace(state=SimpleNamespace(pos=pos0.copy()), step_count=0)
+    op(sim)  # 1.0: both bonds, one along the axis (0-10), one across it (80-90)
+    sim.step_count, law.intact = 1, np.array([False, True])
+    op(sim)  # 3.0, the peak: only the transverse bond is intact
+    sim.step_count, law.intact = 2, np.array([True, True])
+    op(sim)  # 2.0: below the peak, ignored
+    assert op.peak == 3.0 and op.step == 1
+    assert op.shares[-1] == 1.0 and op.shares.sum() == 1.0
+    before = inclination_shares(pos0, law.i, law.j)
+    assert before[0] == before[-1] == 0.5
+    assert plot_bond_orientation(before, op.shares, tmp_path / "o.png").stat().st_size > 5000
+    with pytest.raises(InputError, match="shares"):
+        plot_bond_orientation(before[:3], op.shares, tmp_path / "bad.png")

@@ -72,6 +72,66 @@ def bond_inclination(positions, i, j) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(np.abs(d[:, 2]) / length, 0.0, 1.0)))
 
 
+#: Edges (degrees) of the inclination bins of :func:`inclination_shares`
+INCLINATION_BINS = np.arange(0.0, 91.0, 10.0)
+
+
+def inclination_shares(positions, i, j) -> np.ndarray:
+    """Share of the bonds ``i``-``j`` in each 10-degree bin of inclination to the axis."""
+    incl = bond_inclination(positions, i, j)
+    return np.histogram(incl, bins=INCLINATION_BINS)[0] / max(incl.size, 1)
+
+
+class OrientationAtPeak:
+    """A simulation operation (``sim.add_operation(op, every)``) that keeps the inclination
+    shares of the intact bonds at the highest stress seen so far (thesis Figure 4.22).
+
+    ``stress`` is a function of the simulation returning the axial stress (Pa), e.g.
+    ``lambda sim: test.live(sim)["stress"]``; ``law`` the bonded law (``i``, ``j``,
+    ``intact``)."""
+
+    def __init__(self, stress, law) -> None:
+        self.stress = stress
+        self.law = law
+        self.peak = -np.inf
+        self.step = -1
+        self.shares = np.full(INCLINATION_BINS.size - 1, np.nan)
+
+    def __call__(self, sim) -> None:
+        s = float(self.stress(sim))
+        if s > self.peak:
+            keep = np.asarray(self.law.intact, bool)
+            self.peak, self.step = s, int(sim.step_count)
+            self.shares = inclination_shares(sim.state.pos, self.law.i[keep],
+                                             self.law.j[keep])
+
+
+def plot_bond_orientation(before, at_peak, path: str | Path, *,
+                          title: str = "Bond inclination to the loading axis (thesis "
+                                       "Figure 4.22)") -> Path:
+    """Shares of the bonds in each 10-degree bin of inclination before loading and (intact
+    bonds) at the peak, beside the isotropic shares ``cos(a) - cos(b)``."""
+    b = np.asarray(before, float)
+    p = np.asarray(at_peak, float)
+    n = INCLINATION_BINS.size - 1
+    if b.shape != (n,) or p.shape != (n,):
+        raise InputError(f"before and at_peak must each hold {n} shares (10-degree bins)")
+    mid = 0.5 * (INCLINATION_BINS[:-1] + INCLINATION_BINS[1:])
+    iso = [isotropic_inclination_share(lo, hi) for lo, hi in
+           zip(INCLINATION_BINS[:-1], INCLINATION_BINS[1:])]
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    ax.bar(mid - 2.2, 100 * b, width=4.2, color="C0", label="before loading")
+    ax.bar(mid + 2.2, 100 * p, width=4.2, color="C3", label="intact at the peak")
+    ax.plot(mid, 100 * np.asarray(iso), "k_", ms=14, mew=1.5, label="isotropic")
+    ax.set_xticks(INCLINATION_BINS)
+    ax.set_xlabel("inclination to the loading axis (degrees; 0 = along it)")
+    ax.set_ylabel("bonds (%)")
+    ax.set_title(title)
+    ax.legend(fontsize=8, loc="upper left")
+    return save_figure(fig, path)
+
+
 def isotropic_inclination_share(low: float, high: float) -> float:
     """Share of isotropically oriented bonds inclined between ``low`` and ``high`` degrees
     to the axis: ``cos(low) - cos(high)`` (uniform on the sphere)."""
@@ -160,7 +220,8 @@ def plot_bonds_per_particle(counts, path: str | Path, *,
     return save_figure(fig, path)
 
 
-__all__ = ["TABLE_4_7", "TABLE_4_7_THESIS", "THESIS_BONDS_PER_PARTICLE", "accepted_ranges",
-           "bond_inclination", "bonds_per_particle", "format_table_4_7",
-           "isotropic_inclination_share", "plot_bonds_per_particle", "plot_secant_and_poisson",
+__all__ = ["INCLINATION_BINS", "TABLE_4_7", "TABLE_4_7_THESIS", "THESIS_BONDS_PER_PARTICLE",
+           "OrientationAtPeak", "accepted_ranges", "bond_inclination", "bonds_per_particle",
+           "format_table_4_7", "inclination_shares", "isotropic_inclination_share",
+           "plot_bond_orientation", "plot_bonds_per_particle", "plot_secant_and_poisson",
            "poisson_ratio", "secant_modulus"]

@@ -11,7 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from .compression import CompressionTest
-from .diagnostics import format_table_4_7
+from .diagnostics import OrientationAtPeak, format_table_4_7
 from .eurocode import (
     plot_eurocode_comparison,
     plot_normalised,
@@ -65,7 +65,10 @@ def case_g(*, full: bool = False, seeds: int = 1, out: str | Path = "runs/compre
             for line in test.describe():
                 log(line)
         log(f"seed {seed}: crushing ...")
+        orientation = OrientationAtPeak(lambda s, t=test: t.live(s)["stress"], test.bonds)
+        test.sim.add_operation(orientation, test.sample_every)
         res = test.run(stop, progress=log)
+        res.info["bond_inclination_share_10deg_at_peak"] = orientation.shares.tolist()
         res.save(out, prefix=f"seed{seed}",
                  title=f"Case G{' (thesis size)' if full else ' (50 x 100 mm)'}, seed {seed}")
         log(res.summary())

@@ -132,12 +132,16 @@ class CompressionResult:
                    "table_4_7": accepted_ranges(self.bulk), **self.info}
         paths["summary"] = out / f"{prefix}_summary.json"
         paths["summary"].write_text(json.dumps(summary, indent=2, default=float))
+        gap = self.series["z_top"] - self.series["z_bottom"]
+        travel = 1.0 - gap / gap[0]  # plate travel over the initial height
         paths["stress_strain"] = plot_stress_strain(
-            self.strain, self.stress, out / f"{prefix}_stress_strain.png", title=title)
+            self.strain, self.stress, out / f"{prefix}_stress_strain.png", title=title,
+            travel_strain=travel)
         counts = {m: self.series[f"broken_{m}"] for m in _MODES}
-        paths["broken_bonds"] = plot_broken_bonds(self.strain, counts,
-                                                  out / f"{prefix}_broken_bonds.png",
-                                                  total_bonds=self.info["bonds"])
+        paths["broken_bonds"] = plot_broken_bonds(
+            travel, counts, out / f"{prefix}_broken_bonds.png", total_bonds=self.info["bonds"],
+            xlabel="plate travel / initial height (\u2030; monotonic, unlike the measured "
+                   "strain)")
         paths["damage_slice"] = self.plot_damage(out / f"{prefix}_damage_slice.png")
         paths["normalised"] = plot_normalised([self], out / f"{prefix}_normalised.png")
         paths["secant_poisson"] = plot_secant_and_poisson(
@@ -167,5 +171,15 @@ class CompressionResult:
         turned = np.column_stack([cs * rel[:, 0] + sn * rel[:, 1],
                                   -sn * rel[:, 0] + cs * rel[:, 1], rel[:, 2]]) + c
         title = "damage 1 - B/B0, vertical slice through the axis"
+        plane = None
+        if np.isfinite(angle):  # through the centroid of the post-peak breaks, turned
+            after = self.breaks["step"] > self.series["step"][int(np.argmax(self.stress))]
+            p0 = self.breaks["location"][after].mean(axis=0) - c
+            p0 = np.array([cs * p0[0] + sn * p0[1], -sn * p0[0] + cs * p0[1], p0[2]]) + c
+            n = np.array([cs * normal[0] + sn * normal[1], -sn * normal[0] + cs * normal[1],
+                          normal[2]])
+            plane = (p0, n)
         return plot_damage_slice(turned, self.radii, np.nan_to_num(self.damage), path,
-                                 normal="y", at=float(c[1]), title=title)
+                                 normal="y", at=float(c[1]), title=title, plane=plane,
+                                 plane_label=f"plane fitted to the post-peak breaks, "
+                                             f"{angle:.0f}\u00b0 to the horizontal")

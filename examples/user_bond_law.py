@@ -1,17 +1,16 @@
 """A bonded law written outside the package: a plain axial spring-dashpot bond.
 
-It subclasses :class:`dem.BondedLaw`, keeps its per-bond arrays, and fills the
-end loads with its own ``@numba.njit`` kernel, so it runs at compiled speed
-with no edit of ``dem``. The script hangs a chain of 11 particles from a
-support under gravity with these bonds and compares the static stretch of
-each spring with the weight it carries.
+The smallest bond law on the engine: a kernel, one parameter row per bond and the class
+that says so. The engine gives the kernel the bond's length and the contact point's
+relative motion; it does the geometry, the loads on both particles, the loops and their
+caching, the tangent stiffness for ``solve_static``, breakage bookkeeping. The script
+hangs a chain of 11 particles from a support under gravity with these bonds and compares
+the static stretch of each spring with the weight it carries.
 
     python examples/user_bond_law.py
 """
 
 from __future__ import annotations
-
-import math
 
 import numba as nb
 import numpy as np
@@ -19,23 +18,12 @@ import numpy as np
 import dem
 
 
-@nb.njit(cache=True)
-def axial_spring_kernel(bi, bj, pos, vel, L0, k, c, intact, out):
-    for b in range(bi.shape[0]):
-        if not intact[b]:
-            continue
-        a, d = bi[b], bj[b]
-        dx = pos[d, 0] - pos[a, 0]
-        dy = pos[d, 1] - pos[a, 1]
-        dz = pos[d, 2] - pos[a, 2]
-        l = math.sqrt(dx * dx + dy * dy + dz * dz)
-        nx, ny, nz = dx / l, dy / l, dz / l
-        vrel = ((vel[d, 0] - vel[a, 0]) * nx + (vel[d, 1] - vel[a, 1]) * ny
-                + (vel[d, 2] - vel[a, 2]) * nz)
-        f = k[b] * (l - L0[b]) + c[b] * vrel  # tension positive
-        out[b, 0], out[b, 1], out[b, 2] = f * nx, f * ny, f * nz
-        out[b, 6], out[b, 7], out[b, 8] = -f * nx, -f * ny, -f * nz
-        # no moments: rows 3-5 and 9-11 stay zero
+@nb.njit(cache=True, inline="always")
+def axial_spring_kernel(p, h, l, l0, ai, aj, du, dth, tha, thb, dt):
+    """``p = (k, c)``: force on B ``-(k (l - l0) + c dl/dt)`` along the chord (N)."""
+    f = p[0] * (l - l0) + p[1] * du[0] / dt  # tension positive
+    zero = (0.0, 0.0, 0.0)
+    return (-f, 0.0, 0.0), zero, 0, 0.0
 
 
 class AxialSpring(dem.BondedLaw):
@@ -47,21 +35,12 @@ class AxialSpring(dem.BondedLaw):
         self.stiffness = float(stiffness)
         self.damping = float(damping)
 
+    def kernel(self):
+        return axial_spring_kernel
+
     def setup(self, state) -> None:
-        self.L0 = np.linalg.norm(state.pos[self.j] - state.pos[self.i], axis=1)
         self.k = np.full(self.n_bonds, self.stiffness)
-        self.c = np.full(self.n_bonds, self.damping)
-
-    def compute(self, state, dt, step, time) -> int:
-        axial_spring_kernel(self.i, self.j, state.pos, state.vel, self.L0, self.k, self.c,
-                            self.intact, self.out)
-        return 0
-
-    def critical_time_step(self, state) -> float:
-        """Gershgorin bound: omega_max^2 <= max over particles of 2 sum(k) / m."""
-        ksum = np.bincount(self.i, self.k, state.n) + np.bincount(self.j, self.k, state.n)
-        lam = np.max(2.0 * ksum / state.mass)
-        return float(2.0 / np.sqrt(lam))
+        self.params = np.column_stack([self.k, np.full(self.n_bonds, self.damping)])
 
 
 def hanging_chain(n: int = 11, k: float = 1e5, spacing: float = 0.01, g: float = 9.81):

@@ -214,4 +214,5 @@ def test_user_bond_law_plugs_in_at_compiled_speed():
     stretch = np.diff(sim.state.pos[:, 2]) - np.diff(sim.state.pos0[:, 2])
     carried = sim.state.mass[1] * 9.81 * np.arange(sim.state.n - 1, 0, -1)
     assert np.allclose(-law.k * stretch, carried, rtol=1e-5)
-    assert mod.axial_spring_kernel.signatures  # compiled, not interpreted
+    serial, _ = law.loops()["bond_loop"]  # the engine's loop around the kernel
+    assert serial.signatures or law.fused()[0].signatures  # compiled, not interpreted

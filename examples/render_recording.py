@@ -2,10 +2,10 @@
 
     python examples/render_recording.py runs/plate/recording.rrd docs/recording.png [STEP]
 
-Reads the particles (positions, colours, radii), the intact bonds and the cracks
-that :class:`dem.io.RerunRecorder` logged at the last frame (or at ``STEP``) and
-draws them as the 3D view shows them: a picture for a report when no viewer is at
-hand.
+Reads the particles (positions, colours, damage), the intact bonds and the cracks
+that :class:`dem.io.RerunRecorder` logged up to the last frame (or ``STEP``) and
+draws them as the 3D view shows them, with the colour scale of the particles and one
+legend entry per failure mode: a picture for a report when no viewer is at hand.
 """
 
 from __future__ import annotations
@@ -19,6 +19,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from mpl_toolkits.mplot3d.art3d import Line3DCollection  # noqa: E402
 from rerun.chunk import RrdReader  # noqa: E402
+
+MODE_NAMES = ("compression", "tension", "shear", "other")
 
 
 def latest(path, entity: str, column: str, step: int | None):
@@ -38,6 +40,24 @@ def latest(path, entity: str, column: str, step: int | None):
     return best, best_step
 
 
+def cracks(path, step: int | None) -> dict[str, np.ndarray]:
+    """Crack points (midpoints of the broken bonds) logged up to ``step``, by mode: the
+    recorder logs each frame's new cracks once, under ``/world/cracks/<mode>/step<N>``."""
+    found: dict[str, list] = {}
+    for ch in RrdReader(path).stream():
+        parts = ch.entity_path.split("/")
+        if len(parts) != 5 or parts[2] != "cracks":
+            continue
+        rb = ch.to_record_batch()
+        if "Points3D:positions" not in rb.schema.names:
+            continue
+        steps = rb.column("step").to_pylist()
+        for s, v in zip(steps, rb.column("Points3D:positions").to_pylist()):
+            if v and (step is None or s <= step):
+                found.setdefault(parts[3], []).extend(v)
+    return {mode: np.asarray(v) for mode, v in found.items()}
+
+
 def unpack_rgba(values) -> np.ndarray:
     c = np.asarray(values, np.uint32)
     return np.column_stack([(c >> 24) & 255, (c >> 16) & 255, (c >> 8) & 255]) / 255.0
@@ -50,8 +70,7 @@ def main(src: str, dst: str, step: int | None = None) -> None:
     pos = np.asarray(pos)
     cols, _ = latest(src, "/world/particles", "Points3D:colors", at)
     strips, _ = latest(src, "/world/bonds", "LineStrips3D:strips", at)
-    cracks, _ = latest(src, "/world/cracks", "Points3D:positions", at)
-    crack_cols, _ = latest(src, "/world/cracks", "Points3D:colors", at)
+    broken = cracks(src, at)
     fig = plt.figure(figsize=(8, 6))
     ax = fig.add_subplot(projection="3d")
     if strips:
@@ -59,11 +78,27 @@ def main(src: str, dst: str, step: int | None = None) -> None:
         ax.add_collection3d(Line3DCollection(segs, colors="0.55", linewidths=0.4))
     c = unpack_rgba(cols) if cols is not None else "C0"
     ax.scatter(pos[:, 0], pos[:, 1], pos[:, 2], c=c, s=6, depthshade=False)
-    if cracks:
-        cp = np.asarray(cracks)
-        ax.scatter(cp[:, 0], cp[:, 1], cp[:, 2], c=unpack_rgba(crack_cols), s=40,
-                   marker="x", depthshade=False, label=f"{len(cp)} broken bonds")
-        ax.legend(loc="upper left")
+    from dem.io.colours import MODE_COLOURS, lut
+
+    for k, mode in enumerate(MODE_NAMES, start=1):
+        cp = broken.get(mode)
+        if cp is not None and len(cp):
+            ax.scatter(cp[:, 0], cp[:, 1], cp[:, 2], color=MODE_COLOURS[k] / 255.0, s=40,
+                       marker="x", depthshade=False, label=f"{len(cp)} bonds broken in {mode}")
+    if broken:
+        ax.legend(loc="upper left", fontsize=8)
+    legend_text, _ = latest(src, "/legend", "TextDocument:text", at)
+    line = next((ln for ln in (legend_text[0] if isinstance(legend_text, list) else
+                               legend_text or "").splitlines()
+                 if ln.startswith("- particles:")), None)
+    if line is not None and cols is not None:  # the particles' colour scale, as recorded
+        import matplotlib as mpl
+
+        what, rest = line[len("- particles: "):].split(" from ", 1)
+        lo, hi = (float(x) for x in rest.split(",")[0].split(" to "))
+        cmap = mpl.colors.ListedColormap(lut(rest.split(", ")[1].split()[0]) / 255.0)
+        fig.colorbar(mpl.cm.ScalarMappable(mpl.colors.Normalize(lo, hi), cmap), ax=ax,
+                     shrink=0.6, pad=0.1, label=f"particles: {what}")
     span = np.ptp(pos, axis=0).max()
     mid = pos.mean(axis=0)
     for set_lim, k in ((ax.set_xlim, 0), (ax.set_ylim, 1)):

@@ -211,11 +211,13 @@ def plot_normalised(results: Sequence, path: str | Path, *, labels: Sequence[str
         ax.plot(nk, normalised_curve(nk, c[name]["k"]), label=c[name]["label"], **style)
     # three zones: eps/eps_c where the thesis' curve reaches 0.4 on its ascending branch, 1
     n04 = 0.4 * first.f_c / (c["thesis"]["E_curve04"] * first.eps_c)
-    for x0, x1, name, shade in ((0.0, n04, "zone 1", 0.95), (n04, 1.0, "zone 2", 0.88),
-                                (1.0, 2.5, "zone 3", 0.80)):
-        ax.axvspan(x0, x1, color=str(shade), zorder=0)
-        ax.text(0.5 * (x0 + x1), 0.05, name, ha="center", fontsize=8)
-    ax.axhline(0.4, color="0.5", lw=0.6, ls=":")
+    zones = ((0.0, n04, "zone 1", 0.95, "near elastic, to 0.4 f_c: few bond cracks"),
+             (n04, 1.0, "zone 2", 0.88, "bond cracks grow in number and size, to the peak"),
+             (1.0, 2.5, "zone 3", 0.80, "after the peak: cracks join (thesis Fig 4.4)"))
+    for x0, x1, name, shade, meaning in zones:
+        ax.axvspan(x0, x1, color=str(shade), zorder=0, label=f"{name}: {meaning}")
+        ax.text(0.5 * (x0 + x1), 1.03, name, ha="center", fontsize=8)
+    ax.axhline(0.4, color="0.5", lw=0.6, ls=":", label="0.4 f_c (where E_c(0.4) is taken)")
     ax.set_xlim(0.0, 2.5)
     ax.set_ylim(0.0, 1.1)
     ax.set_xlabel("eps / eps_c")

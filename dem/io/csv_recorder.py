@@ -65,11 +65,18 @@ class CsvRecorder(Recorder):
         self.columns = columns
 
     def resume(self, step: int) -> None:
-        """Keep the rows up to ``step`` of an existing file and append after them."""
+        """Keep the rows up to ``step`` of an existing file and append after them. A row
+        at ``step`` itself that is off the schedule (the last state of an interrupted run)
+        goes too, so the file ends as that of a run never interrupted."""
         super().resume(step)
         if self.path.exists():
-            truncate_rows_after(self.path, step)
+            due = getattr(self.schedule, "due", None)
+            on_schedule = self.sim is None or due is None or due(self.sim)
+            truncate_rows_after(self.path, step if on_schedule else step - 1)
             self._append = True
+            if on_schedule and self.sim is not None and last_row_step(self.path) < step:
+                self.last_step = -1  # killed before this row was written: write it now
+                self.write(self.sim)
 
     def record(self, sim) -> None:
         values = {"step": sim.step_count, "time": sim.time}
@@ -129,6 +136,13 @@ def truncate_rows_after(path: str | os.PathLike, step: int) -> int:
         fh.writelines(keep)
     os.replace(tmp, path)
     return len(keep) - 1
+
+
+def last_row_step(path: str | os.PathLike) -> int:
+    """Step of the last row of a recorder CSV (-1 when it has none)."""
+    with open(path, encoding="utf-8") as fh:
+        lines = fh.readlines()
+    return int(lines[-1].split(",", 1)[0]) if len(lines) > 1 else -1
 
 
 def read_csv(path: str | os.PathLike) -> dict[str, np.ndarray]:

@@ -72,7 +72,9 @@ def run_scene(scene: Scene | str | os.PathLike, out: str | os.PathLike, *,
         _write("scene copy", shutil.copyfile, scene.path, out / "scene.toml")
     sim = scene.sim
     digest = scene_hash(scene)
-    recorders = make_recorders(scene, out)
+    # checkpoints last: a checkpoint of a step then follows the other recorders' frames
+    recorders = sorted(make_recorders(scene, out), key=lambda r: isinstance(
+        r, CheckpointRecorder))
     for rec in recorders:
         if isinstance(rec, CheckpointRecorder):
             rec.scene_hash = digest
@@ -98,7 +100,7 @@ def run_scene(scene: Scene | str | os.PathLike, out: str | os.PathLike, *,
         elif total is not None and total > sim.step_count:
             sim.run(total - sim.step_count)
         for rec in recorders:  # the final state, when the last step is off a schedule
-            rec.write(sim)
+            rec.finish(sim)
     except InstabilityError:
         _close_all(sim.recorders)
         save_snapshot(sim, out / "unstable.npz")  # the state it blew up in, to inspect

@@ -8,10 +8,11 @@ generically (their attributes), so a new law needs no code here; one that
 keeps state in something that is not an array, number, string or plain
 container can define ``snapshot_state() -> dict`` and ``restore_state(dict)``.
 
-Operations and recorders (callables) are not saved: the script or scene that
-built the simulation attaches them again. Restoring into a simulation built
-the same way and running on gives results bit-identical to a run that was
-never interrupted.
+Operations that are objects (a monitor with its rows) are saved with their
+state; lambdas, closures and recorders are not: the script or scene that built
+the simulation attaches them again. Restoring into a simulation built the same
+way and running on gives results bit-identical to a run that was never
+interrupted.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from ..errors import DamagedFileError, InputError, OutputWriteError
 
 FORMAT_VERSION = 2  # 2: checksum and scene fingerprint
 #: attributes of the simulation that are rebuilt rather than saved
-_SIM_SKIP = {"operations", "recorders", "_pipeline", "_dt_estimate"}
+_SIM_SKIP = {"recorders", "_pipeline", "_dt_estimate"}
 _MAX_DEPTH = 8
 _SCALARS = (bool, int, float, str, type(None))
 
@@ -84,7 +85,7 @@ class _Flattener:
                 self._skip(path, value)
         elif (name := _importable_name(value)) is not None:
             self.nodes[path] = {"t": "function", "name": name}
-        elif callable(value) or not hasattr(value, "__dict__") or isinstance(value, type):
+        elif _opaque(value):
             self._skip(path, value)
         else:
             cls = type(value)
@@ -100,6 +101,16 @@ class _Flattener:
     def _skip(self, path: str, value: Any) -> None:
         self.nodes[path] = {"t": "skipped", "type": type(value).__qualname__}
         self.skipped.append(f"{path} ({type(value).__qualname__})")
+
+
+def _opaque(value: Any) -> bool:
+    """Not walked: functions, methods, classes, compiled kernels, objects without
+    attributes. An object that is callable (a monitor run as an operation) is walked."""
+    if isinstance(value, (types.FunctionType, types.MethodType, types.BuiltinFunctionType,
+                          type)) or not hasattr(value, "__dict__"):
+        return True
+    return callable(value) and type(value).__module__.split(".")[0] in (
+        "numba", "functools", "builtins")
 
 
 def _plain_tuple(key: Any) -> bool:
@@ -265,7 +276,9 @@ def load_snapshot(sim, path: str | os.PathLike, *, scene_hash: str | None = None
     check_fingerprint(sim, meta, path, scene_hash)
     r = _Restorer(arrays, meta["nodes"])
     r.restore_sim(sim)
-    lacking = _lacking(sim, meta["skipped"]) + r.missing
+    # the live simulation's operations (recorders, a guard) are its own to keep
+    skipped = [e for e in meta["skipped"] if not e.startswith("sim/operations/")]
+    lacking = _lacking(sim, skipped) + r.missing
     if lacking:
         warnings.warn("the snapshot could not hold " + ", ".join(lacking)
                       + "; the simulation keeps its own values for them", stacklevel=2)
@@ -286,6 +299,7 @@ def load_simulation(path: str | os.PathLike):
     sim = Simulation(r.build("sim/state"))
     r.restore_sim(sim)
     lacking = _lacking(sim, meta["skipped"]) + r.missing
+    sim.operations = [(every, fn) for every, fn in sim.operations if fn is not None]
     if lacking:
         warnings.warn("the snapshot could not hold " + ", ".join(lacking)
                       + "; set them again", stacklevel=2)
@@ -374,6 +388,10 @@ class _Restorer:
             if len(stages) != n:
                 raise InputError(f"the snapshot has {n} pipeline stages, the simulation "
                                  f"{len(stages)}: it was built from another scene")
+            # setting the stages up may reset state the laws keep (a detector's
+            # reference positions, a forced rebuild): the saved state goes over it again
+            self.live.clear()
+            self.restore_into(sim, "sim")
             for k, st in enumerate(stages):
                 node = self.nodes[f"stages/{k}"]
                 if node["t"] == "object" and node["class"] == _cls_name(st):
@@ -396,14 +414,15 @@ class _Restorer:
         elif t == "ref":
             out = self.live.get(node["to"])
         elif t in ("list", "tuple"):
-            cur = current if isinstance(current, list) and t == "list" else None
-            items = []
-            for k in range(node["n"]):
-                old = cur[k] if cur is not None and k < len(cur) else None
-                items.append(self.value(f"{path}/{k}", old))
-            if cur is not None:
-                cur[:] = items
-                out = cur
+            cur = current if isinstance(current, (list, tuple)) else None
+            n = node["n"]
+            if cur and len(cur) != n and self._items_skipped(path, n):
+                return current  # e.g. other operations attached: keep the live list
+            items = [self.value(f"{path}/{k}", cur[k] if cur is not None and k < len(cur)
+                                else None) for k in range(n)]
+            if t == "list" and isinstance(current, list):
+                current[:] = items
+                out = current
             else:
                 out = items if t == "list" else tuple(items)
         elif t == "dict":
@@ -438,6 +457,16 @@ class _Restorer:
             out = current
         self.live[path] = out
         return out
+
+    def _items_skipped(self, path: str, n: int) -> bool:
+        """Some items of the list at ``path`` (or members of its tuples, as in
+        ``operations``: ``(every, function)``) are not in the snapshot."""
+        for k in range(n):
+            node = self.nodes[f"{path}/{k}"]
+            subs = [f"{path}/{k}/{m}" for m in range(node["n"])] if node["t"] == "tuple" else []
+            if any(self.nodes[p]["t"] == "skipped" for p in [f"{path}/{k}", *subs]):
+                return True
+        return False
 
     def build(self, path: str) -> Any:
         node = self.nodes[path]

@@ -1,0 +1,184 @@
+"""Resume anything: a simulation with contacts, walls, loads with time functions and a
+monitor continues bit-identically from a snapshot, and every example scene from a
+checkpoint (interrupted in-process, and once by a real kill -9 of ``dem run``)."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+import warnings
+
+import numpy as np
+import pytest
+from _faults import (
+    assert_same_arrays,
+    dem_env,
+    short_scene,
+    sim_arrays,
+    snapshot_arrays,
+    toml_text,
+)
+
+import dem
+from dem.contacts.hertz_mindlin import HertzMindlin
+from dem.io import load_simulation, load_snapshot, read_csv, save_snapshot
+from dem.io.runner import run_scene
+from dem.io.scene import load_scene
+from dem.materials import Interaction, Material, MaterialTable
+
+pytestmark = pytest.mark.faults
+
+
+def pulse(t: float) -> float:
+    """A load history as a plain module function (a snapshot finds it again by name)."""
+    return float(np.sin(2e3 * t) ** 2)
+
+
+def two_spheres(time_function=pulse) -> dem.Simulation:
+    """Two spheres of different materials sliding into each other, one pushed by a load
+    with a time function, a plane wall under them (Hertz-Mindlin with friction)."""
+    st = dem.ParticleState(np.array([[0.0, 0.0, 0.00998], [0.0199, 0.0, 0.00999]]),
+                           radius=0.01, density=2500, material=np.array([0, 1]),
+                           vel=np.array([[0.2, 0.05, 0.0], [-0.1, 0.0, 0.0]]))
+    sim = dem.Simulation(st, dt=2e-6, gravity=(0.0, 0.0, -9.81))
+    table = MaterialTable([Material("glass", 5e7, 0.25), Material("steel", 2e8, 0.3)],
+                          default=Interaction(0.5, 0.5, 0.01))
+    table.set_interaction(0, 1, restitution=0.3, friction=0.4)
+    table.set_interaction(0, 0, friction=0.6)
+    floor = dem.walls.PlaneWall((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), material=1)
+    sim.add_contact_law(HertzMindlin(table, walls=[floor]))
+    sim.add_load([1], force=(-0.5, 0.0, 0.0), time_function=time_function)
+    return sim
+
+
+def test_contacts_resume_bit_identically(tmp_path):
+    """Before the fix load_simulation raised FrozenInstanceError (dem.materials.Material);
+    the material pairs (a dict keyed by tuples) were not saved at all."""
+    ref = two_spheres()
+    ref.run(200)
+    snap = save_snapshot(ref, tmp_path / "mid.npz")
+    mid = snapshot_arrays(snap)
+    for name in ("hist", "whist"):  # pair and wall contacts carry history into the resume
+        assert np.any(mid[f"sim/contact_laws/0/_engine/{name}"] != 0), name
+    ref.run(800)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nothing the run needs is missing
+        alone = load_simulation(snap)
+        into = two_spheres(time_function=lambda t: 0.0)  # replaced by the saved one
+        load_snapshot(into, snap)
+    assert alone.contact_laws[0].materials.interaction(0, 1).friction == 0.4
+    assert alone.loads[0].time_function is pulse
+    alone.run(800)
+    into.run(800)
+    expect = sim_arrays(ref, tmp_path / "ref.npz")
+    assert_same_arrays(expect, sim_arrays(alone, tmp_path / "alone.npz"))
+    assert_same_arrays(expect, sim_arrays(into, tmp_path / "into.npz"))
+
+
+def test_lambda_time_function_is_named_missing(tmp_path):
+    sim = two_spheres(time_function=lambda t: 1.0)
+    sim.run(10)
+    snap = save_snapshot(sim, tmp_path / "s.npz")
+    with pytest.warns(UserWarning, match=r"sim/loads/0/time_function \(function\)"):
+        load_simulation(snap)
+
+
+#: scene, steps, checkpoint every, interrupted at (off every schedule)
+SCENE_CUTS = [("sphere_drop", 1500, 400, 1013), ("plate_crush", 2400, 600, 1517),
+              ("plate_punch", 1500, 400, 1111), ("beam_fracture", 6000, 1500, 4321),
+              ("cantilever", 3000, 700, 2222), ("ring", 3000, 700, 1999)]
+
+
+class Interrupt(Exception):
+    """Stands for a kill at a given step (in-process)."""
+
+
+@pytest.mark.parametrize(("name", "steps", "every", "cut"), SCENE_CUTS,
+                         ids=[c[0] for c in SCENE_CUTS])
+def test_every_example_scene_resumes_to_the_same_end(tmp_path, name, steps, every, cut):
+    doc = short_scene(name, steps, every)
+    run_scene(load_scene(doc), tmp_path / "ref")
+
+    scene = load_scene(short_scene(name, steps, every))
+
+    def stop(sim):
+        if sim.step_count == cut:
+            raise Interrupt
+
+    scene.sim.add_operation(stop)
+    with pytest.raises(Interrupt):
+        run_scene(scene, tmp_path / "cut")
+    assert not (tmp_path / "cut" / "final.npz").exists()
+    rows = read_csv(tmp_path / "cut" / "series.csv")["step"]
+    assert rows[-1] == cut, "an interrupted run records the last state it reached"
+
+    res = run_scene(load_scene(short_scene(name, steps, every)), tmp_path / "cut", resume=True)
+    assert res.resumed_from == cut  # the checkpoint written as it stopped
+    assert_same_arrays(snapshot_arrays(tmp_path / "ref" / "final.npz"),
+                       snapshot_arrays(tmp_path / "cut" / "final.npz"))
+    ref_csv = (tmp_path / "ref" / "series.csv").read_bytes()
+    assert ref_csv == (tmp_path / "cut" / "series.csv").read_bytes()
+    assert read_csv(tmp_path / "ref" / "series.csv")["step"][-1] == steps  # the last step
+
+
+def test_kill_minus_9_of_a_contact_scene_then_resume(tmp_path):
+    """A real SIGKILL of ``dem run`` on the sphere drop (walls, Hertz-Mindlin) after its
+    second checkpoint, then ``--resume``: the same final state and CSV as a run never
+    stopped."""
+    steps, every = 2600, 300
+    scene = tmp_path / "drop.toml"
+    scene.write_text(toml_text(short_scene("sphere_drop", steps, every)))
+    run_scene(load_scene(scene), tmp_path / "ref")
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "dem.cli", "run", str(scene), "--out", str(out), "--quiet"]
+    proc = subprocess.Popen(cmd, env=dem_env(), stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if len(list((out / "checkpoints").glob("checkpoint_*.npz"))) >= 2:
+            break
+        time.sleep(0.005)
+    assert proc.poll() is None, "the run ended before it could be killed: make it longer"
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    assert proc.returncode == -signal.SIGKILL
+    assert not (out / "final.npz").exists()
+    again = subprocess.run(cmd + ["--resume"], env=dem_env(), capture_output=True, text=True,
+                           timeout=180)
+    assert again.returncode == 0, again.stderr
+    assert "resumed from step" in again.stdout
+    assert_same_arrays(snapshot_arrays(tmp_path / "ref" / "final.npz"),
+                       snapshot_arrays(out / "final.npz"))
+    assert (tmp_path / "ref" / "series.csv").read_bytes() == (out / "series.csv").read_bytes()
+
+
+@pytest.mark.slow
+def test_compression_test_resumes_through_the_peak(tmp_path):
+    """The compression test of a small specimen (about 440 particles, bonds, plates,
+    contacts, the monitor's curve) snapshotted before its peak and continued in a test
+    built afresh: the same curve and end state, bit for bit, past the peak."""
+    from dem.lab import BondedMaterial, CompressionTest, StopCriteria
+    from dem.packing import CollectiveRearrangement, CylinderMould
+
+    specimen = CollectiveRearrangement(r_min=1.0e-3, r_max=2.0e-3).pack(
+        CylinderMould(0.02, 0.04), seed=3)
+    mat = BondedMaterial.reference(dt=2e-7, strain_rate=5.0)
+    stop = StopCriteria(post_peak=0.8, max_strain=0.006)
+    ref = CompressionTest(specimen, mat, sample_every=50)
+    ref.run(StopCriteria(post_peak=None, max_strain=0.0008))
+    snap = save_snapshot(ref.sim, tmp_path / "before_peak.npz")
+    rows = len(ref.monitor.rows)
+    done = ref.run(stop)
+    peak = int(np.argmax(done.stress))
+    assert done.strain[peak] > 0.0008 and peak < done.stress.size - 1, "resume before the peak"
+
+    again = CompressionTest(specimen, mat, sample_every=50)
+    load_snapshot(again.sim, snap)
+    assert len(again.monitor.rows) == rows > 1, "the monitor's curve so far is restored"
+    redone = again.run(stop)
+    np.testing.assert_array_equal(done.stress, redone.stress)
+    np.testing.assert_array_equal(done.strain, redone.strain)
+    assert_same_arrays(sim_arrays(ref.sim, tmp_path / "a.npz"),
+                       sim_arrays(again.sim, tmp_path / "b.npz"))

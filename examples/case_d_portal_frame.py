@@ -8,6 +8,7 @@ an independent plane-frame solver, with the fixed-free and fixed-fixed limits.
 """
 
 import argparse
+import time
 from pathlib import Path
 
 import matplotlib
@@ -24,10 +25,21 @@ if __name__ == "__main__":
     ap.add_argument("--out", default="out")
     out = Path(ap.parse_args().out)
     out.mkdir(parents=True, exist_ok=True)
-    print(format_table(portal.case_d()))
+    t0 = time.perf_counter()
+    print("case D: the portal frame, static and dynamic (the first run compiles the "
+          "kernels) ...", flush=True)
+    print(format_table(portal.case_d()), flush=True)
     ratios = np.logspace(-2, 4, 25)
+    print(f"sway against beam stiffness: {ratios.size} static solves ...", flush=True)
     _, dem_static = portal.sway_curve(ratios)
-    _, dem_dyn = portal.sway_curve(ratios[::4], dynamic=True)
+    print(f"  done at {time.perf_counter() - t0:.0f} s; {ratios[::4].size} dynamic runs "
+          "to rest:", flush=True)
+    dem_dyn = []
+    for ratio in ratios[::4]:  # one at a time, to say how far it got
+        dem_dyn.append(portal.sway_curve(np.array([ratio]), dynamic=True)[1][0])
+        print(f"  EI_b/EI_c = {ratio:8.3g}: sway {1e3 * dem_dyn[-1]:.3f} mm "
+              f"({time.perf_counter() - t0:.0f} s)", flush=True)
+    dem_dyn = np.array(dem_dyn)
     theory = portal.sway_theory(ratios)
     fixed_fixed = portal.rigid_beam_sway()
     fixed_free = fixed_fixed * (4 + 0.0054) / (1 + 0.0054)

@@ -157,8 +157,8 @@ class Recorder(ABC):
         """The data of one frame of ``sim``, to be written later by :meth:`write_frame`
         (an event schedule holds the frame at a peak until it is past); ``None`` when
         this recorder cannot hold frames back (the frame after the peak is written).
-        ``key``: a first, peak or last frame, which a recorder that thins its output
-        writes in full."""
+        ``key``: a first or last frame, which a recorder that thins its output writes in
+        full."""
         return None
 
     def write_frame(self, frame: object, step: int) -> None:

@@ -141,7 +141,9 @@ class Events:
             v = values[self.peak]
             if np.isfinite(v) and v > self._best:
                 self._best = v
-                self._held = rec.capture(sim, key=True)
+                # every new highest value is captured (each check on a rising curve), so
+                # this is a light frame: a recorder that thins its output leaves it out
+                self._held = rec.capture(sim)
                 if self._held is None:
                     self._held = _NOT_HELD
                 self._held_step = sim.step_count

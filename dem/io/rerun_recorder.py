@@ -104,7 +104,7 @@ class RerunRecorder(Recorder):
         moves, and at its peak.
     bonds_every
         Log the bond lines and their values at most every ``bonds_every`` steps (and at
-        the first, peak and last frame); ``None``: every frame. Bonds are most of a
+        the first and last frame); ``None``: every frame. Bonds are most of a
         frame's size; particle colours, values and cracks are in every frame.
     position_tolerance
         Log the particle positions again only when one has moved by more than this (m)
@@ -259,8 +259,8 @@ class RerunRecorder(Recorder):
 
     def capture(self, sim, key: bool = False) -> dict:
         """Everything one frame logs, as arrays copied from ``sim`` now (a held peak frame
-        is written later by :meth:`record_frame`). A ``key`` frame (first, peak, last)
-        always carries the bond lines."""
+        is written later by :meth:`record_frame`). A ``key`` frame (first, last) always
+        carries the bond lines."""
         key = key or self._key_next or self._bond_step < 0
         self._key_next = False
         if self.stream is None:

@@ -63,6 +63,9 @@ def test_plate_grids_against_kirchhoff():
     thesis_grid = [r for r in rows if "nu_b 0" not in r.quantity]
     # the grid lacks twisting rigidity (D/(1 + nu_b) instead of D): always the more flexible
     assert all(0.03 < r.error < plates.GRID_TOL for r in thesis_grid)
+    # with nu_b = 0 the clamped grids meet Kirchhoff within 0.5 %
+    clamped = [r for r in rows if "nu_b 0" in r.quantity and "all fixed" in r.quantity]
+    assert len(clamped) == 4 and all(abs(r.error) < 0.005 for r in clamped)
     # a wrong theory fails: the simply supported answer for a clamped plate is 2-3x
     fixed = plates.CASES[0]
     wrong = plates.theory(plates.PlateCase(fixed.plate, "ss", "ss", fixed.load))

@@ -99,9 +99,11 @@ def build(case: PlateCase, formulation: str = "corotational", scale: float = 1.0
 #: twisting rigidity is D/(1 + nu_b) instead of D); 11 % is the worst plus 0.7 points.
 #: The thesis: "most of the results are below a 10% error".
 GRID_TOL = 0.11
-#: Tolerance with nu_b = 0 (twisting rigidity D, no Poisson coupling). Measured -2.9 % to
-#: +0.3 % (clamped plates within 0.3 %); 3.5 % is the worst plus 0.6 points.
-GRID_NU0_TOL = 0.035
+#: Tolerance with nu_b = 0 (twisting rigidity D, no Poisson coupling). Four clamped edges:
+#: measured +0.10 % to +0.29 %, so 0.5 % (a margin of 1.7); any simply supported edge
+#: (where the missing Poisson coupling and the held corners count): -2.9 % to -0.2 %, so
+#: 3.5 % (the worst plus 0.6 points).
+GRID_NU0_TOL = {"clamped": 0.005, "other": 0.035}
 
 
 def case_e2(cases=CASES, dynamic: bool = False, formulation: str = "corotational",
@@ -119,8 +121,10 @@ def case_e2(cases=CASES, dynamic: bool = False, formulation: str = "corotational
                         note="grid floor: twisting rigidity D/(1+nu_b) instead of D"))
         if nu_zero:
             sim, c = build(case, nu_bond=0.0)
+            clamped = case.x_edges == case.y_edges == "fixed"
             rows.append(Row("E2", f"centre {case.name}, nu_b 0", "static (linear)", ref,
-                            -sim.solve_static().displacement[c, 2], GRID_NU0_TOL,
+                            -sim.solve_static().displacement[c, 2],
+                            GRID_NU0_TOL["clamped" if clamped else "other"],
                             reference_kind="Kirchhoff plate theory", unit="m",
                             note="H = D: the twisting floor closes"))
         if dynamic:

@@ -7,15 +7,17 @@ pointed at it for these runs):
 - the per-particle stages (load reset and integrator) and the bond stage of TBBM-bonded
   fcc cylinders of 5,000 to 60,000 particles (:func:`benchmarks.scenes.bonded_specimen`,
   5.8 bonds per particle), from profiled runs;
-- the Hertz-Mindlin contact stage (search included) of packed beds of 5,000 and 20,000
-  particles (:func:`benchmarks.run.packed_bed`);
+- the Hertz-Mindlin contact stage of the same bonded specimens, whose bonded neighbours
+  are no contacts (its search), and of packed beds of 5,000 and 20,000 particles
+  (:func:`benchmarks.run.packed_bed`, every neighbour in contact);
 - one frame of the VTK recorder, without and with the bond lines, at 5,000 and 20,000
   particles;
 - the memory the particle and bond arrays hold (their bytes, from the objects) and the
   resident memory of fresh processes holding bonded specimens of 20,000 and 100,000
   particles;
 
-fits ``t_step = t0 + a N_particles + b N_bonds + c N_contacts`` (and the frame cost per
+fits ``t_step = t0 + (a + s) N_particles + b N_bonds + c N_contacts`` (``s`` where there
+is a contact law; and the frame cost per
 particle and per bond), and checks the fit against the compression scene on the
 50 x 100 mm specimen, measured in the same run. Two threads are not measured here: on a
 shared machine their CPU clock counts the spinning of idle threads and their wall clock
@@ -106,6 +108,27 @@ def contact_rows(sizes) -> list[dict]:
     return rows
 
 
+def search_rows(sizes) -> list[dict]:
+    """The contact stage of a bonded specimen with a Hertz-Mindlin law and (almost) no
+    contacts: its bonded neighbours are excluded, so what it costs is the search."""
+    import dem
+    from benchmarks.scenes import bonded_specimen
+
+    rows = []
+    for n in sizes:
+        sim, law = bonded_specimen(n)
+        hm = sim.add_contact_law(dem.contacts.HertzMindlin(E=30e9, nu=0.2, restitution=0.5,
+                                                            friction=0.5))
+        sim.dt = 1e-8
+        sim.run(3)
+        p = profiled(sim, max(20, int(4e6 // law.n_bonds)))
+        nc = hm.n_contacts if isinstance(hm.n_contacts, int) else hm.n_contacts()
+        rows.append({"scene": "bonded fcc with a contact law", "particles": sim.state.n,
+                     "bonds": law.n_bonds, "contacts": nc,
+                     "contacts_ms": p.get("contacts", 0.0), "step_ms": p["step"]})
+    return rows
+
+
 def frame_rows(sizes) -> list[dict]:
     from benchmarks.scenes import bonded_specimen
     from dem.io.vtk import VtkRecorder
@@ -177,36 +200,46 @@ def validation_rows() -> list[dict]:
              "stages_ms": {k: round(v, 4) for k, v in p.items() if k != "step"}}]
 
 
-def fit(bonded: list[dict], contacts: list[dict], frames: list[dict]) -> dict:
-    """Per-particle, per-bond and per-contact CPU seconds of a step on one thread, and the
-    per-particle and per-bond cost of a frame (least squares through the origin; ``t0``
-    is what the whole step costs beyond the stages, the mean over the sizes)."""
+def fit(bonded: list[dict], search: list[dict], contacts: list[dict],
+        frames: list[dict]) -> dict:
+    """CPU seconds of a step on one thread per particle (load reset and integrator), per
+    bond, per particle for the contact search (where there is a contact law) and per
+    contact, and the per-particle and per-bond cost of a frame: least squares through
+    the origin, the per-contact term on the packed beds less their search. ``t0``: what
+    the smallest bonded step costs beyond its stages."""
     n = np.array([r["particles"] for r in bonded], float)
     nb = np.array([r["bonds"] for r in bonded], float)
     part = np.array([r["reset_ms"] + r["integrator_ms"] for r in bonded]) / 1e3
     bond = np.array([r["bonds_ms"] for r in bonded]) / 1e3
-    whole = np.array([r["step_ms"] for r in bonded]) / 1e3
     a = float(n @ part / (n @ n))
     b = float(nb @ bond / (nb @ nb))
+    ns = np.array([r["particles"] for r in search], float)
+    s = float(ns @ (np.array([r["contacts_ms"] for r in search]) / 1e3) / (ns @ ns))
     nc = np.array([r["contacts"] for r in contacts], float)
     tc = np.array([r["contacts_ms"] for r in contacts]) / 1e3
+    tc = tc - s * np.array([r["particles"] for r in contacts], float)
+    small = int(np.argmin(n))
     model = {"ns_per_particle": 1e9 * a, "ns_per_bond": 1e9 * b,
+             "ns_per_particle_search": 1e9 * s,
              "ns_per_contact": 1e9 * float(nc @ tc / (nc @ nc)),
-             "t0_us": 1e6 * float(np.mean(whole - a * n - b * nb))}
+             "t0_us": 1e6 * float(bonded[small]["step_ms"] / 1e3 - a * n[small]
+                                  - b * nb[small])}
     big = max(q["particles"] for q in frames)
-    small = min(q["particles"] for q in frames)
+    least = min(q["particles"] for q in frames)
     f = {(r["particles"], r["vtk_bond_lines"]): r for r in frames}
-    per_p = ((f[big, False]["frame_ms"] - f[small, False]["frame_ms"])
-             / (f[big, False]["particles"] - f[small, False]["particles"]))
+    per_p = ((f[big, False]["frame_ms"] - f[least, False]["frame_ms"])
+             / (f[big, False]["particles"] - f[least, False]["particles"]))
     per_b = (f[big, True]["frame_ms"] - f[big, False]["frame_ms"]) / f[big, True]["bonds"]
     model["frame"] = {"ns_per_particle": 1e6 * per_p, "ns_per_bond": 1e6 * per_b,
-                      "fixed_ms": f[small, False]["frame_ms"] - small * per_p}
+                      "fixed_ms": f[least, False]["frame_ms"] - least * per_p}
     return model
 
 
-def predict(model: dict, particles: int, bonds: int, contacts: int) -> float:
+def predict(model: dict, particles: int, bonds: int, contacts: int,
+            contact_law: bool = True) -> float:
     """Model CPU time of a step on one thread (ms)."""
-    return 1e-6 * (model["ns_per_particle"] * particles + model["ns_per_bond"] * bonds
+    per_p = model["ns_per_particle"] + (model["ns_per_particle_search"] if contact_law else 0)
+    return 1e-6 * (per_p * particles + model["ns_per_bond"] * bonds
                    + model["ns_per_contact"] * contacts) + 1e-3 * model["t0_us"]
 
 
@@ -218,9 +251,10 @@ def main(argv=None) -> int:
     sizes = (5000, 20000) if a.quick else (5000, 20000, 60000)
     load0 = os.getloadavg()
     numba.set_num_threads(1)
-    res = {"bonded": bonded_rows(sizes), "contacts": contact_rows((5000, 20000)),
+    res = {"bonded": bonded_rows(sizes), "search": search_rows(sizes[:2]),
+           "contacts": contact_rows((5000, 20000)),
            "frames": frame_rows((5000, 20000)), "memory": memory_rows((20000, 100000))}
-    res["model"] = fit(res["bonded"], res["contacts"], res["frames"])
+    res["model"] = fit(res["bonded"], res["search"], res["contacts"], res["frames"])
     res["validation"] = validation_rows()
     for r in res["validation"]:
         r["model_ms"] = predict(res["model"], r["particles"], r["bonds"], r["contacts"])

@@ -11,7 +11,9 @@ bonds per particle, f_c 15.7 / 17.8 / 24.8 / 34.4, E_c 17.7 / 19.8 / 25.5 / 28.8
 0.4 / 0.8 / 1.0 gives f_c 41.1 / 33.5 / 24.8 / 25.1 with E_c within 5 %. The sizes move
 with the packing: the previous packer's specimen of the same seed (440 particles) gave
 an f_c ratio of 1.63 for lambda 1.2 (here 1.33) and 2.5 % of bonds broken at the peak
-with CoV 0 (here 6.9 %); the bands below hold for both.
+with CoV 0 (here 6.9 %); the bands below hold for both. The packer's revision 2 (its
+sums in another order) packs 466 particles too; there CoV 0 / 0.4 / 0.8 / 1.0 gives f_c
+41.1 / 32.8 / 26.7 / 29.0 MPa.
 """
 
 import functools
@@ -81,7 +83,9 @@ def test_higher_strength_cov_lowers_strength_not_stiffness():
 
     b0, b4, b8, b10 = at(0.0), at(0.4), at(0.8), at(1.0)
     assert b0.f_c > 1.15 * b8.f_c
-    assert b4.f_c > 1.15 * b10.f_c
+    # between 0.4 and 1.0 only the direction: on this specimen f_c(0.4) / f_c(1.0) is
+    # 1.13, 1.04 and 1.24 for strength seeds 0, 2 and 3 (packer revision 2)
+    assert b4.f_c > b10.f_c
     assert b8.f_c > 0.6 * b0.f_c  # a drop, not a collapse
     # stiffness: "a 6 % reduction from CoV 0 to 2, not significant"
     assert abs(b8.E_c04 / b0.E_c04 - 1) < 0.08

@@ -18,10 +18,10 @@
    size-neutral: the first stage's rounds take mostly large spheres, the later
    stages' mostly small ones caged between large neighbours. The two biases cancel
    when the schedule starts at ``initial_limit = 0.1`` (the default), measured on
-   radii uniform in 1.28-3.02 mm: at thesis size (100 x 200 mm) 20,598 particles,
-   mean radius 2.143 mm against 2.15 imposed, porosity 0.371 (thesis: 20,561, 2.14,
+   radii uniform in 1.28-3.02 mm: at thesis size (100 x 200 mm) 20,623 particles,
+   mean radius 2.142 mm against 2.15 imposed, porosity 0.371 (thesis: 20,561, 2.14,
    0.37); on 50 x 100 mm over four seeds a mean radius of 2.136-2.158 mm and
-   Kolmogorov-Smirnov p-values 0.23-0.89 against the imposed distribution. Starting
+   Kolmogorov-Smirnov p-values 0.23-0.87 against the imposed distribution. Starting
    at 0.3 the later stages' losses win: mean 2.18-2.20 mm, p below 0.002, 5 % fewer
    particles.
 4. Once every overlap is under the limit, the limit is lowered by

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections.abc import Callable
 
 import numpy as np
@@ -16,7 +17,7 @@ from .loads import PointLoad
 from .parallel import PARALLEL_PARTICLES
 from .pipeline import BondForces, Gravity, Pipeline, PointLoads, ResetLoads, Stage
 from .quaternion import rotvec_to_quat
-from .state import ParticleState
+from .state import ParticleState, deep_overlaps
 from .static import StaticResult, solve_linear_static
 from .timestep import TimeStepEstimate, estimate_time_step
 from .validation import check_range
@@ -40,11 +41,17 @@ class Simulation:
         Fraction of the critical step used when ``dt`` is ``None`` (0, 1].
     allow_unstable_dt
         Accept a ``dt`` above the estimated critical step.
+    stability_guard
+        With contact laws, stop with :class:`~dem.errors.InstabilityError` (recorders
+        flushed) as soon as the fastest particle moves more than this fraction of the
+        smallest radius in one step (default 0.5, as in scene files; see
+        :class:`dem.io.StabilityGuard`): particles flung apart by a deep overlap or a
+        too large dt. ``None`` turns it off.
     """
 
     def __init__(self, particles: ParticleState, *, dt: float | None = None,
                  damping: float = 0.0, gravity=None, dt_safety: float = 0.8,
-                 allow_unstable_dt: bool = False):
+                 allow_unstable_dt: bool = False, stability_guard: float | None = 0.5):
         if particles.n == 0:
             raise InputError("the scene has no particles (empty specimen)")
         self.state = particles
@@ -57,6 +64,8 @@ class Simulation:
         self._dt = None if dt is None else float(check_range("dt", dt, 0.0, None,
                                                              low_inclusive=False))
         self.allow_unstable_dt = allow_unstable_dt
+        self.stability_guard = None if stability_guard is None else float(check_range(
+            "stability_guard", stability_guard, 0.0, None, low_inclusive=False))
         self.bond_laws: list = []
         self.contact_laws: list = []
         #: reference overlaps of pairs that overlapped when bonded (create_bonds): the
@@ -71,6 +80,7 @@ class Simulation:
         self.breakage = BreakageLog()  # every broken bond: step, time, mode, location
         self.step_count = 0
         self.time = 0.0
+        self._time_origin = (0, 0.0)  # (step, time) where the present dt took over
         self.max_speed = 0.0
         #: counts the times code outside the time step got control (each run's start,
         #: after each operation): stages that keep bounds on how far particles moved
@@ -200,9 +210,30 @@ class Simulation:
                 stages.insert(len(stages) if pos < 0 else pos, st)
             self._pipeline = Pipeline(stages)
             self.state.validate()
+            if self.contact_laws:
+                self._warn_deep_overlaps()
             for st in stages:
                 st.setup(self)
         return self._pipeline
+
+    def _warn_deep_overlaps(self) -> None:
+        """Warn, naming them, about unbonded pairs that overlap by more than half the
+        smaller radius (or coincide): a contact law pushes them apart violently."""
+        n = self.state.n
+        keys = [np.minimum(law.i, law.j) * n + np.maximum(law.i, law.j)
+                for law in self.bond_laws]
+        keys.append(self.overlap_ref_i * n + self.overlap_ref_j)
+        pairs, ratio = deep_overlaps(self.state.pos, self.state.radius, 0.5,
+                                     np.concatenate(keys))
+        if pairs.size:
+            shown = ", ".join(f"{i}-{j} ({100 * r:.0f} %)" for (i, j), r in
+                              zip(pairs[:5].tolist(), ratio[:5]))
+            more = f" and {len(pairs) - 5} more" if len(pairs) > 5 else ""
+            warnings.warn(
+                f"{len(pairs)} unbonded particle pairs overlap by more than half the smaller "
+                f"radius or coincide: {shown}{more} (overlap over the smaller radius). The "
+                "contact law will push them apart violently: move them apart, bond them, or "
+                "give the pairs a reference overlap (set_reference_overlaps).", stacklevel=4)
 
     def describe(self) -> list[str]:
         """Names of the stages run each step, ending with the integrator."""
@@ -230,6 +261,7 @@ class Simulation:
     @dt.setter
     def dt(self, value: float) -> None:
         self._dt = float(check_range("dt", value, 0.0, None, low_inclusive=False))
+        self._time_origin = (self.step_count, self.time)  # time goes on from here
         self._dt_checked = False
 
     def _check_dt(self) -> None:
@@ -248,9 +280,19 @@ class Simulation:
         self.run(1)
 
     def run(self, steps: int | None = None, *, until: float | None = None) -> Simulation:
-        """Run ``steps`` steps, or until simulated time ``until`` (s)."""
+        """Run ``steps`` steps (a whole number >= 0), or until simulated time ``until`` (s,
+        not before the present time)."""
         if (steps is None) == (until is None):
             raise InputError("run() needs exactly one of steps or until")
+        if steps is not None:
+            check_range("steps", steps, 0, None)
+            if int(steps) != steps:
+                raise InputError(f"steps = {steps} must be a whole number of steps")
+        else:
+            check_range("until (s)", until)
+            if until < self.time:
+                raise InputError(f"until = {until:g} s is before the simulation's time "
+                                 f"t = {self.time:g} s: give until >= t, or steps")
         pipe = self.pipeline
         self._check_dt()
         if until is not None:
@@ -294,6 +336,7 @@ class Simulation:
         inv_m = np.where(st.mass > 0, 1.0 / st.mass, 0.0)
         inv_i = np.where(st.inertia > 0, 1.0 / st.inertia, 0.0)
         integrate = leapfrog_parallel if st.n >= PARALLEL_PARTICLES else leapfrog_serial
+        vlim = self._guard_limit()
         stages = pipe.stages
         ops = self.operations
         self.state_epoch += 1
@@ -332,10 +375,12 @@ class Simulation:
                 prof["integrator"] += t1 - t0
                 self.profiled_steps += 1
             self.step_count += 1
-            self.time = self.step_count * dt if self._uniform_time() else self.time + dt
+            self.time = self._clock() if self._uniform_time() else self.time + dt
             if bad:
                 self._raise_unstable()
             self.max_speed = math.sqrt(vmax2)
+            if self.max_speed > vlim:
+                self._trip_guard()
             for every, func in ops:
                 if self.step_count % every == 0:
                     func(self)
@@ -362,10 +407,12 @@ class Simulation:
             taken, vmax2, bad, below, done = fused.run(n, k, static, below)
             k += taken
             self.step_count += taken
-            self.time = self.step_count * self.dt
+            self.time = self._clock()
             self.max_speed = math.sqrt(vmax2)
             if bad:
                 self._raise_unstable()
+            if self.max_speed > self._guard_limit():
+                self._trip_guard()
             for every, func in ops:
                 if self.step_count % every == 0:
                     func(self)
@@ -386,6 +433,25 @@ class Simulation:
 
     def _uniform_time(self) -> bool:
         return True
+
+    def _clock(self) -> float:
+        """Simulated time (s) of the present step: steps since the time step last changed
+        times dt, so a changed dt neither rewrites the past nor drifts by rounding."""
+        step0, t0 = getattr(self, "_time_origin", (0, 0.0))
+        return t0 + (self.step_count - step0) * self.dt
+
+    def _guard_limit(self) -> float:
+        """Fastest speed (m/s) the stability guard allows: the fraction of the smallest
+        radius per step; no limit without contact laws (free flight cannot blow up, and
+        bonds alone that blow up end in non-finite values, which stop the run anyway)."""
+        if self.stability_guard is None or not self.contact_laws:
+            return math.inf
+        return self.stability_guard * float(np.min(self.state.radius)) / self.dt
+
+    def _trip_guard(self) -> None:
+        from .io.stability import StabilityGuard
+
+        StabilityGuard(self.stability_guard).trip(self)
 
     def _raise_unstable(self):
         st = self.state

@@ -6,7 +6,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .validation import check_indices, check_positive, check_shape
+from .errors import InputError
+from .validation import check_indices, check_positive, check_range, check_shape
 
 #: Degree-of-freedom names, in the order of the fixity mask and of prescribed velocities.
 DOF_NAMES = ("x", "y", "z", "rx", "ry", "rz")
@@ -63,31 +64,40 @@ class ParticleState:
     quat0: np.ndarray = field(init=False)  # reference orientations (rotation output)
 
     def __post_init__(self):
-        self.pos = np.ascontiguousarray(check_shape("positions", self.pos, (-1, 3)))
+        # every array is copied: the state never aliases (and so never changes) its inputs
+        self.pos = np.array(check_range("positions", check_shape("positions", self.pos,
+                                                                 (-1, 3))), dtype=float)
         n = self.pos.shape[0]
-        self.radius = np.ascontiguousarray(
-            check_positive("radius", np.broadcast_to(self.radius, (n,))), dtype=float
-        )
-        self.density = np.ascontiguousarray(
-            check_positive("density", np.broadcast_to(self.density, (n,))), dtype=float
-        )
+        self.radius = np.array(check_positive("radius", _broadcast("radius", self.radius, (n,))),
+                               dtype=float)
+        self.density = np.array(check_positive("density",
+                                               _broadcast("density", self.density, (n,))),
+                                dtype=float)
 
-        def arr(value, shape, default, dtype=float):
+        def arr(value, shape, default, dtype=float, name=""):
             if value is None:
                 return np.full(shape, default, dtype=dtype)
-            return np.ascontiguousarray(np.broadcast_to(np.asarray(value, dtype=dtype), shape))
+            if dtype is float:
+                value = check_range(name, _broadcast(name, value, shape))
+            elif dtype is np.int64:
+                value = check_indices(name, _broadcast(name, value, shape), 2**62)
+            return np.array(_broadcast(name, np.asarray(value, dtype=dtype), shape))
 
-        self.vel = arr(self.vel, (n, 3), 0.0).copy()
-        self.omega = arr(self.omega, (n, 3), 0.0).copy()
+        self.vel = arr(self.vel, (n, 3), 0.0, name="vel")
+        self.omega = arr(self.omega, (n, 3), 0.0, name="omega")
         if self.quat is None:
             self.quat = np.zeros((n, 4))
             self.quat[:, 0] = 1.0
         else:
-            self.quat = arr(self.quat, (n, 4), 0.0).copy()
-            self.quat /= np.linalg.norm(self.quat, axis=1)[:, None]
-        self.material = arr(self.material, (n,), 0, np.int64).copy()
-        self.fixed = arr(self.fixed, (n, 6), False, bool).copy()
-        self.prescribed = arr(self.prescribed, (n, 6), 0.0).copy()
+            self.quat = arr(self.quat, (n, 4), 0.0, name="quat")
+            norm = np.linalg.norm(self.quat, axis=1)
+            if np.any(norm == 0):
+                raise InputError(f"quat of particle {int(np.argmin(norm))} is zero: give unit "
+                                 "quaternions (w, x, y, z)")
+            self.quat /= norm[:, None]
+        self.material = arr(self.material, (n,), 0, np.int64, name="material")
+        self.fixed = arr(self.fixed, (n, 6), False, bool, name="fixed")
+        self.prescribed = arr(self.prescribed, (n, 6), 0.0, name="prescribed")
         self.update_mass()
         self.force = np.zeros((n, 3))
         self.torque = np.zeros((n, 3))
@@ -150,11 +160,43 @@ class ParticleState:
 
     def validate(self) -> None:
         """Check the state before a run: finite values, fixed particles have mass."""
-        for name in ("pos", "vel", "omega", "quat"):
+        for name in ("pos", "vel", "omega", "quat", "radius", "density", "prescribed"):
             a = getattr(self, name)
             if not np.all(np.isfinite(a)):
                 bad = np.argwhere(~np.isfinite(a))[0]
-                from .errors import InputError
-
                 raise InputError(f"{name} of particle {bad[0]} is not finite: {a[bad[0]]}")
         check_positive("mass", self.mass)
+
+
+def _broadcast(name: str, value, shape: tuple) -> np.ndarray:
+    """``value`` broadcast to ``shape``, or an error naming the parameter and both shapes."""
+    try:
+        return np.broadcast_to(value, shape)
+    except ValueError:
+        raise InputError(f"{name} must have shape {shape} (or broadcast to it); got "
+                         f"{np.shape(value)}") from None
+
+
+def deep_overlaps(pos: np.ndarray, radius: np.ndarray, fraction: float = 0.5,
+                  exclude: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs ``(i, j)`` (i < j) overlapping by more than ``fraction`` of the smaller radius
+    (coincident particles included), leaving out the pairs keyed ``i * n + j`` in
+    ``exclude`` (bonded pairs, pairs with a reference overlap); and the overlap over
+    the smaller radius of each."""
+    from scipy.spatial import cKDTree
+
+    n = pos.shape[0]
+    if n < 2:
+        return np.zeros((0, 2), np.int64), np.zeros(0)
+    pairs = cKDTree(pos).query_pairs(2.0 * float(np.max(radius)), output_type="ndarray")
+    if pairs.size == 0:
+        return np.zeros((0, 2), np.int64), np.zeros(0)
+    i, j = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+    i, j = np.minimum(i, j), np.maximum(i, j)
+    d = np.linalg.norm(pos[j] - pos[i], axis=1)
+    ratio = (radius[i] + radius[j] - d) / np.minimum(radius[i], radius[j])
+    deep = ratio > fraction
+    if exclude is not None and exclude.size:
+        deep &= ~np.isin(i * n + j, exclude)
+    order = np.argsort(-ratio[deep], kind="stable")
+    return np.column_stack([i[deep], j[deep]])[order], ratio[deep][order]

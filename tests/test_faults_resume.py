@@ -154,7 +154,6 @@ def test_kill_minus_9_of_a_contact_scene_then_resume(tmp_path):
     assert (tmp_path / "ref" / "series.csv").read_bytes() == (out / "series.csv").read_bytes()
 
 
-@pytest.mark.slow
 def test_compression_test_resumes_through_the_peak(tmp_path):
     """The compression test of a small specimen (about 440 particles, bonds, plates,
     contacts, the monitor's curve) snapshotted before its peak and continued in a test

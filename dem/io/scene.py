@@ -299,7 +299,8 @@ def load_scene(source: str | os.PathLike | dict, *, base: str | os.PathLike | No
                 damping=simt.number("damping", 0.0, 0.0, 1.0, high_inc=False),
                 gravity=simt.vector("gravity", 3, None),
                 dt_safety=simt.number("dt_safety", 0.8, 0.0, 1.0, low_inc=False),
-                allow_unstable_dt=simt.boolean("allow_unstable_dt", False))
+                allow_unstable_dt=simt.boolean("allow_unstable_dt", False),
+                stability_guard=None)  # the scene's own guard (below) checks every step
     guard = simt.raw("stability_guard", 0.5)
     if guard is not False:
         frac = simt.number("stability_guard", 0.5, 0.0, None, low_inc=False)
@@ -467,21 +468,23 @@ def _read_particles(path: Path, where: str):
     if not path.exists():
         raise InputError(f"{where}.path: {path} does not exist")
     if path.suffix == ".npz":
-        with np.load(path) as z:
-            keys = set(z.files)
-            if not {"positions", "radii"} <= keys:
-                raise InputError(f"{path.name} must hold arrays 'positions' and 'radii'; has "
-                                 f"{sorted(keys)}")
-            return (np.asarray(z["positions"], float), np.asarray(z["radii"], float),
-                    z["density"] if "density" in keys else None,
-                    z["material"] if "material" in keys else None)
-    with open(path, encoding="utf-8") as fh:
-        head = [h.strip() for h in fh.readline().split(",")]
+        z = _read_file(f"{where}.path", path, lambda: dict(np.load(path, allow_pickle=False)))
+        if not {"positions", "radii"} <= set(z):
+            raise InputError(f"{path.name} must hold arrays 'positions' and 'radii'; has "
+                             f"{sorted(z)}")
+        return (np.asarray(z["positions"], float), np.asarray(z["radii"], float),
+                z.get("density"), z.get("material"))
+    head = _read_file(f"{where}.path", path, lambda: [
+        h.strip() for h in path.read_text(encoding="utf-8").split("\n", 1)[0].split(",")])
     missing = [c for c in ("x", "y", "z") if c not in head]
     if missing:
         raise InputError(f"{path.name}: the header must name columns x, y, z (and radius, "
                          f"density, material if given); missing {missing}")
-    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    data = _read_file(f"{where}.path", path, np.loadtxt, path, delimiter=",", skiprows=1,
+                      ndmin=2)
+    if data.shape[1] != len(head):
+        raise InputError(f"{where}.path: {path.name} has {data.shape[1]} columns and a header "
+                         f"of {len(head)} names")
     col = {h: data[:, k] for k, h in enumerate(head)}
     pos = np.column_stack([col["x"], col["y"], col["z"]])
     return pos, col.get("radius"), col.get("density"), col.get("material")
@@ -505,7 +508,7 @@ def _packing(sub, where: str, seed: int, root: Path):
         spec = root / pt.string("specimen")
         if not spec.exists():
             raise InputError(f"{where}.specimen: {spec} does not exist")
-        packing = _wrap(f"{where}.specimen", load_specimen, spec)
+        packing = _read_file(f"{where}.specimen", spec, load_specimen, spec)
         return np.asarray(packing.positions, float), np.asarray(packing.radii, float)
     packer = pt.choice("packer", ("collective_rearrangement",), "collective_rearrangement")
     del packer
@@ -692,8 +695,36 @@ def _wall(data, k: int, root: Path, names: list[str], nmat: int):
     p = root / t.string("file")
     if not p.exists():
         raise InputError(f"{where}.file: {p} does not exist")
-    return _wrap(w, MeshWall.from_file, p,
-                 scale=t.number("scale", 1.0, 0.0, None, low_inc=False), **kw)
+    scale = t.number("scale", 1.0, 0.0, None, low_inc=False)
+    _check_mesh_file(f"{where}.file", p)
+    return _wrap(w, MeshWall.from_file, p, scale=scale, **kw)
+
+
+def _check_mesh_file(where: str, path: Path) -> None:
+    """A mesh file trimesh reads as triangles, or one line naming the file."""
+    import trimesh
+
+    mesh = _read_file(where, path, trimesh.load, path, force="mesh")
+    if len(getattr(mesh, "faces", ())) == 0:
+        raise InputError(f"{where}: {path} holds no triangles: it is not a mesh file "
+                         "(STL, OBJ, PLY...) or it is empty or damaged")
+
+
+def _read_file(where: str, path: Path, fn: Callable, *args, **kw):
+    """Call a reader of the file ``path``; any failure to read or parse it becomes one
+    line naming the file and the problem."""
+    if path.is_dir():
+        raise InputError(f"{where}: {path} is a folder, not a file")
+    try:
+        return fn(*args, **kw)
+    except InputError:
+        raise
+    except OSError as exc:
+        raise InputError(f"{where}: {path} cannot be read: [Errno {exc.errno}] "
+                         f"{exc.strerror or exc}") from None
+    except Exception as exc:  # noqa: BLE001 - a damaged or foreign file, named
+        raise InputError(f"{where}: {path} cannot be read as this kind of file "
+                         f"({type(exc).__name__}: {exc})") from None
 
 
 # --------------------------------------------------------------------------- bonds
@@ -749,7 +780,11 @@ def _bonds(sim, data, k: int, structure_bonds: dict, seed: int, root: Path) -> N
         p = root / t.string("pairs_file")
         if not p.exists():
             raise InputError(f"{where}.pairs_file: {p} does not exist")
-        arr = np.loadtxt(p, delimiter=",", ndmin=2, comments="#", skiprows=_has_header(p))
+        arr = _read_file(f"{where}.pairs_file", p, lambda: np.loadtxt(
+            p, delimiter=",", ndmin=2, comments="#", skiprows=_has_header(p)))
+        if arr.ndim != 2 or arr.shape[1] < 2 or np.any(np.mod(arr[:, :2], 1) != 0):
+            raise InputError(f"{where}.pairs_file: {p.name} must hold rows 'i, j' of whole "
+                             f"particle indices; got shape {arr.shape}")
         i, j = arr[:, 0].astype(np.int64), arr[:, 1].astype(np.int64)
     else:
         i = j = None

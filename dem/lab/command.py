@@ -13,6 +13,7 @@ The specimen is packed once and kept in --cache.
 from __future__ import annotations
 
 import argparse
+import sys
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -44,18 +45,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     from ..errors import InputError
-    from ..validation import check_range
-
-    check_range("--seeds", args.seeds, 1, 100)
-    if args.threads is not None:
-        import numba
-
-        check_range("--threads", args.threads, 1, numba.config.NUMBA_NUM_THREADS)
-        numba.set_num_threads(int(args.threads))
-    from .reference import case_g
 
     try:
+        check_arguments(args)
         from ..registry import load_plugin
+        from .reference import case_g
 
         for module in args.plugin:
             load_plugin(module)
@@ -65,9 +59,29 @@ def main(args: argparse.Namespace) -> int:
                record=not args.no_record, max_strain=args.max_strain,
                post_peak=args.post_peak, dt=args.dt)
     except InputError as e:
-        print(f"dem compress: {e}")
+        print(f"dem compress: {e}", file=sys.stderr)
         return 2
     return 0
+
+
+def check_arguments(args: argparse.Namespace) -> None:
+    """Every argument in its range (one clear line each), the output folder writable, and
+    the thread count set, before anything is packed or run."""
+    from ..io.runner import prepare_output
+    from ..validation import check_range
+
+    check_range("--seeds", args.seeds, 1, 100)
+    check_range("--max-strain", args.max_strain, 0.0, 1.0, low_inclusive=False)
+    check_range("--post-peak", args.post_peak, 0.0, 1.0, low_inclusive=False,
+                high_inclusive=False)
+    if args.dt is not None:
+        check_range("--dt (s)", args.dt, 0.0, None, low_inclusive=False)
+    if args.threads is not None:
+        import numba
+
+        check_range("--threads", args.threads, 1, numba.config.NUMBA_NUM_THREADS)
+        numba.set_num_threads(int(args.threads))
+    prepare_output(args.out)
 
 
 def _compare(args: argparse.Namespace) -> int:

@@ -2,10 +2,11 @@
 
 Every kernel works per particle on its own row of neighbours (both directions of a
 pair are stored), so a ``prange`` over particles writes only that particle's
-entries: race-free without atomics. A row lists its neighbours in cell scan order,
+entries: race-free without atomics. A row lists its neighbours in ascending order,
 so each particle's sums run in a fixed order and the result does not depend on the
 number of threads. Each kernel has a serial and a parallel variant
-(:func:`dem.jit.serial_and_parallel`); :func:`kernels` picks one for a particle count.
+(:func:`dem.jit.serial_and_parallel`); :func:`kernels` picks them for a particle count,
+with :func:`rows_halved` (each pair tested once) building the rows on one thread.
 """
 
 from __future__ import annotations
@@ -276,6 +277,7 @@ class NeighbourRows:
         self.reference = np.zeros((0, 3))
 
     def build(self, pos: np.ndarray, radius: np.ndarray, kern: SimpleNamespace) -> None:
+        """Rows of ``pos`` (m) with ``kern.rows``, widened until every row fits."""
         n = pos.shape[0]
         h = 2.0 * float(radius.max()) + self.skin
         lo = pos.min(axis=0) - 1e-12

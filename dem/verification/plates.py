@@ -97,7 +97,10 @@ def build(case: PlateCase, formulation: str = "corotational", scale: float = 1.0
 #: Tolerance of the linear grid (nu_b = 0.3, the thesis' grid) against Kirchhoff theory.
 #: Measured +3.8 % to +10.3 % over :data:`CASES` (the grid is always the more flexible: its
 #: twisting rigidity is D/(1 + nu_b) instead of D); 11 % is the worst plus 0.7 points.
-#: The thesis: "most of the results are below a 10% error".
+#: The thesis: "most of the results are below a 10% error". The dynamic rows (co-rotational,
+#: the full load, the geometry followed) use it too: measured -4.9 % to +5.8 %, the edges'
+#: in-plane restraint stiffening the plates by up to 14 points (1.5 x 1, simply supported,
+#: uniform load: +9.0 % linear, -4.9 % dynamic).
 GRID_TOL = 0.11
 #: Tolerance with nu_b = 0 (twisting rigidity D, no Poisson coupling). Four clamped edges:
 #: measured +0.10 % to +0.29 %, so 0.5 % (a margin of 1.7); any simply supported edge

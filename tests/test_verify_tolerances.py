@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from dem.verification import beams, ring
-from dem.verification.common import section
 
 
 def _perturbed(row, factor):
@@ -44,11 +43,9 @@ def test_large_rotation_rows_fail_when_perturbed_or_linear():
         assert r.passed
         assert not _perturbed(r, 1 + 1.5 * r.tolerance).passed
     # small-deflection theory: tip deflection P L^3 / (3 EI) = L / 3, no shortening
-    _, I, _ = section(0.01)
     for r in rows:
         lin = 1.0 / 3.0 if "deflection" in r.quantity else 0.0
         assert not dataclasses.replace(r, ours=lin).passed
-    assert I > 0
 
 
 @pytest.mark.parametrize("form", ["corotational", "incremental"])

@@ -222,8 +222,8 @@ def read_snapshot(path: str | os.PathLike, *, verify: bool = True
         raise InputError(f"snapshot {path} is a directory, not a file")
     fmt = _format_of(path)
     try:
-        if fmt == "npz":
-            with np.load(path, allow_pickle=False) as z:
+        if fmt == "npz":  # the file is ours to close, also when numpy cannot parse it
+            with open(path, "rb") as fh, np.load(fh, allow_pickle=False) as z:
                 meta = json.loads(str(z["meta"]))
                 arrays = {k[2:]: z[k] for k in z.files if k.startswith("a:")}
         else:

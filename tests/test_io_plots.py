@@ -12,10 +12,13 @@ from dem.io.fields import bond_arrays, particle_damage
 from dem.io.plots import (
     eurocode2_curve,
     eurocode2_parameters,
+    plane_in_slice,
     plot_broken_bonds,
     plot_damage_slice,
     plot_series,
     plot_stress_strain,
+    series_label,
+    settled_range,
 )
 
 
@@ -77,3 +80,33 @@ def test_particle_damage_counts_bonds():
     intact = np.array([True, False, True, True])
     d = particle_damage(5, i, j, intact)
     np.testing.assert_allclose(d, [0.0, 0.5, 1 / 3, 0.0, 0.0])
+
+
+def test_series_labels_carry_the_unit_of_the_name():
+    assert series_label("tip_uy_mm") == "tip uy (mm)"
+    assert series_label("reaction_fy_N") == "reaction fy (N)"
+    assert series_label("speed_m_s") == "speed (m/s)"
+    assert series_label("stress_MPa") == "stress (MPa)"
+    assert series_label("floor_contacts") == "floor contacts (count)"
+    assert series_label("kinetic_energy") == "kinetic energy (J)"
+    assert series_label("pinch") == "pinch (no unit)"
+
+
+def test_settled_range_zooms_past_an_impact_spike():
+    t = np.linspace(0.0, 0.4, 400)
+    force = np.where(t > 0.2, 0.167, 0.0)
+    force[95] = 65.0  # the impact
+    lo, hi = settled_range(force)
+    assert lo < 0.167 < hi and hi - lo < 0.2  # the resting force fills the zoom
+    assert settled_range(np.sin(t)) is None  # nothing to zoom past
+
+
+def test_plane_cuts_the_slice_along_its_trace():
+    angle = np.radians(80.0)  # a plane 80 degrees to the horizontal, normal in x-z
+    n = np.array([np.sin(angle), 0.0, np.cos(angle)])
+    p0 = np.array([0.001, 0.0, 0.05])
+    x, z = plane_in_slice(p0, n, 1, 0, 2, 0.0, (-0.025, 0.025), (0.0, 0.1))
+    assert np.allclose(n[0] * (x - p0[0]) + n[2] * (z - p0[2]), 0.0, atol=1e-15)
+    assert np.allclose(z, (0.0, 0.1))  # steep: spans the height
+    assert plane_in_slice(p0, np.array([0.0, 1.0, 0.0]), 1, 0, 2, 0.0,
+                          (-1, 1), (0, 1)) is None  # parallel to the slice

@@ -201,7 +201,7 @@ def plot_damage_slice(positions, radii, damage, path: str | os.PathLike, *,
     if plane is not None:
         p0, n = (np.asarray(plane[0], float), np.asarray(plane[1], float))
         xlim, ylim = ax.get_xlim(), ax.get_ylim()
-        line = _plane_in_slice(p0, n, a, u, v, at, xlim, ylim)
+        line = plane_in_slice(p0, n, a, u, v, at, xlim, ylim)
         if line is not None:
             ax.plot(*line, color="C0", lw=2.0, ls="--", label=plane_label)
             ax.set_xlim(xlim)
@@ -213,7 +213,7 @@ def plot_damage_slice(positions, radii, damage, path: str | os.PathLike, *,
     return _save(fig, path)
 
 
-def _plane_in_slice(p0: np.ndarray, n: np.ndarray, a: int, u: int, v: int, at: float,
+def plane_in_slice(p0: np.ndarray, n: np.ndarray, a: int, u: int, v: int, at: float,
                     xlim, ylim) -> tuple[np.ndarray, np.ndarray] | None:
     """The segment where the plane ``n . (p - p0) = 0`` cuts the slice ``p[a] = at``,
     inside the axes' limits; ``None`` when the plane is parallel to the slice."""
@@ -257,7 +257,7 @@ def series_label(name: str) -> str:
     return f"{name.replace('_', ' ')} (no unit)"
 
 
-def _spike(v: np.ndarray) -> tuple[float, float] | None:
+def settled_range(v: np.ndarray) -> tuple[float, float] | None:
     """``(low, high)`` of the settled second half of ``v`` when an earlier spike would
     flatten it (the full range is over 20 times the settled range and its level)."""
     v = v[np.isfinite(v)]
@@ -299,7 +299,7 @@ def plot_series(data: Mapping[str, np.ndarray], path: str | os.PathLike, *,
     panels += [("broken", "")] if bonded else []
     for k in extra:
         panels.append(("series", k))
-        if _spike(np.asarray(data[k], float)) is not None:
+        if settled_range(np.asarray(data[k], float)) is not None:
             panels.append(("zoom", k))
     if not panels:
         raise InputError("series data has no column to plot besides step and time")
@@ -333,7 +333,7 @@ def plot_series(data: Mapping[str, np.ndarray], path: str | os.PathLike, *,
             ax.plot(t, v, color="C0")
             ax.set_ylabel(series_label(name))
             if kind == "zoom":
-                lo, hi = _spike(v)
+                lo, hi = settled_range(v)
                 ax.set_ylim(lo, hi)
                 ax.set_title(f"{series_label(name)}: zoom on the settled end (the peak of "
                              f"{np.nanmax(v):.3g} is off this scale)", fontsize=9)

@@ -2,18 +2,26 @@
 
 Entities (all under one recording; time lines ``step`` and ``time``):
 
-- ``world/particles``: points with their radii, coloured by displacement, speed or damage;
+- ``world/particles``: points with their radii, coloured by displacement, speed or
+  damage, and the values ``damage``, ``speed`` (m/s), ``displacement`` (m) per particle;
 - ``world/bonds``: intact bonds as line segments, coloured by utilisation (stress over
-  strength), stress magnitude, or one colour;
-- ``world/cracks``: every broken bond, as a point where and from the frame when it was
-  first seen broken, coloured by failure mode (blue compression, red tension, orange shear);
+  strength), stress magnitude, or one colour, and the values ``bond`` (index),
+  ``utilisation``, ``stress_tension_Pa``, ``stress_compression_Pa``, ``stress_shear_Pa``;
+- ``world/cracks/<mode>/step<N>``: the bonds first seen broken at frame N, as points at
+  their midpoints, coloured by failure mode (blue compression, red tension, orange
+  shear), with ``bond`` and ``break_step``: each logged once, so a mode or a range of
+  frames can be hidden in the viewer;
 - ``world/walls/<name>``: wall and plate meshes;
-- ``series/energy``, ``series/max_speed``, ``series/broken_bonds`` (one line per mode) and
-  ``series/<name>`` for each user series; ``events``: a text log (bond failures,
-  instabilities, restarts).
+- ``series/energy``, ``series/max_speed``, ``series/broken_bonds`` (one line per mode),
+  ``series/damage`` and ``series/utilisation`` (mean and largest),
+  ``series/bond_stress_MPa`` (largest per mode) and ``series/<name>`` for each user
+  series; ``events``: a text log (bond failures, instabilities, restarts);
+- ``legend`` (what each colour means, with the current range) and ``legend/particles``,
+  ``legend/bonds`` (the colour scales as strips).
 
-A default blueprint lays these out (3D view beside the plots), so a recording opens
-ready to read: ``rerun run.rrd``.
+A default blueprint lays these out (3D view and legend beside the plots), so a
+recording opens ready to read: ``rerun run.rrd``. The values can be queried with
+rerun's dataframe API (docs/io.md).
 """
 
 from __future__ import annotations

@@ -175,3 +175,33 @@ def test_legend_and_blueprint_travel_with_the_recording(tmp_path):
     entities = {ch.entity_path for ch in RrdReader(path).stream()}
     assert {"/legend/particles", "/legend/bonds"} <= entities
     assert RrdReader(path).blueprints()
+
+
+@pytest.mark.slow
+def test_compression_recording_follows_the_failure(tmp_path):
+    from dem.lab import BondedMaterial, CompressionTest, StopCriteria
+    from dem.packing import CollectiveRearrangement, CylinderMould
+
+    specimen = CollectiveRearrangement(r_min=1.0e-3, r_max=2.0e-3).pack(
+        CylinderMould(0.02, 0.04), seed=3)
+    path = tmp_path / "compress.rrd"
+    test = CompressionTest(specimen, BondedMaterial.reference(dt=2e-7, strain_rate=5.0),
+                           sample_every=50, record=path)
+    res = test.run(StopCriteria(post_peak=0.6, max_strain=0.006))
+    t = _table(path, ["/series/stress_MPa"])
+    steps = np.array(t.column("step").to_pylist())
+    stress = np.array([v[0] for v in t.column("/series/stress_MPa:Scalars:scalars")
+                       .to_pylist()])[np.argsort(steps)]
+    steps = np.sort(steps)
+    k = int(np.argmax(stress))
+    events = test.recorder.schedule
+    # the highest frame is the highest value seen at any check (held, or an event frame
+    # written at that very step)
+    assert stress[k] == pytest.approx(events.best, rel=1e-12)
+    assert steps[k] == events.best_step
+    # checked 10 times per sample: the peak frame is at least the sampled f_c
+    assert stress[k] >= res.bulk.f_c / 1e6 - 1e-9
+    before = np.flatnonzero(stress[:k] < 0.9 * stress[k])[-1]
+    after = k + np.flatnonzero(stress[k:] < 0.8 * stress[k])[0]
+    assert after - before - 1 >= 10, "frames follow the crack growth round the peak"
+    assert steps[0] == 0 and steps[-1] == test.sim.step_count

@@ -93,7 +93,9 @@ class Events:
             raise InputError("Events needs broken, changes or every")
         self._ref: dict[str, float] = {}  # values at the last frame
         self._broken_ref = 0
-        self._best = -np.inf  # largest value of the peak scalar so far
+        #: largest value of the ``peak`` scalar seen at a check, and its step
+        self.best = -np.inf
+        self.best_step = -1
         self._held = None  # frame captured at the best value, not yet written
         self._held_step = -1
         self.pending: str | None = None  # why the frame being written is written
@@ -139,15 +141,15 @@ class Events:
         values = self.values(sim)
         if self.peak is not None:
             v = values[self.peak]
-            if np.isfinite(v) and v > self._best:
-                self._best = v
+            if np.isfinite(v) and v > self.best:
+                self.best, self.best_step = v, sim.step_count
                 # every new highest value is captured (each check on a rising curve), so
                 # this is a light frame: a recorder that thins its output leaves it out
                 self._held = rec.capture(sim)
                 if self._held is None:
                     self._held = _NOT_HELD
                 self._held_step = sim.step_count
-            elif self._held is not None and v <= self._best - self.changes[self.peak][1]:
+            elif self._held is not None and v <= self.best - self.changes[self.peak][1]:
                 # clearly past the peak (by the scalar's own amount, not a wobble)
                 if self._held is _NOT_HELD:
                     self._held = None

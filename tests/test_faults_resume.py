@@ -181,3 +181,59 @@ def test_compression_test_resumes_through_the_peak(tmp_path):
     np.testing.assert_array_equal(done.strain, redone.strain)
     assert_same_arrays(sim_arrays(ref.sim, tmp_path / "a.npz"),
                        sim_arrays(again.sim, tmp_path / "b.npz"))
+
+
+def _particle_steps(path) -> list[int]:
+    from rerun.chunk import RrdReader
+
+    steps = []
+    for ch in RrdReader(path).stream():
+        if ch.entity_path == "/world/particles" and not ch.is_static:
+            steps += [s for s in ch.to_record_batch().column("step").to_pylist()
+                      if s is not None]
+    return sorted(set(steps))  # a frame may log the particles in more than one chunk
+
+
+def test_recorders_write_the_final_state_and_a_resumed_recording_repeats_nothing(tmp_path):
+    """The run's last step (1450, off every schedule) is in the CSV and the .rrd; the
+    recording resumed from an older checkpoint than the killed run reached continues
+    after the frames its first file holds, none twice."""
+    steps = 1450
+    doc = short_scene("sphere_drop", steps, 400, csv_every=100, rerun_every=100)
+    run_scene(load_scene(doc), tmp_path / "ref")
+    assert read_csv(tmp_path / "ref" / "series.csv")["step"][-1] == steps
+    ref_frames = _particle_steps(tmp_path / "ref" / "recording.rrd")
+    assert ref_frames[-1] == steps and ref_frames[-2] == 1400
+
+    scene = load_scene(short_scene("sphere_drop", steps, 400, csv_every=100,
+                                   rerun_every=100))
+    scene.sim.add_operation(lambda s: (_ for _ in ()).throw(Interrupt)
+                            if s.step_count == 1013 else None)
+    out = tmp_path / "cut"
+    with pytest.raises(Interrupt):
+        run_scene(scene, out)
+    (out / "checkpoints" / "checkpoint_0000001013.npz").unlink()  # as if killed at 1013
+    res = run_scene(load_scene(doc), out, resume=True)
+    assert res.resumed_from == 800
+    first = _particle_steps(out / "recording.rrd")
+    more = _particle_steps(out / "recording.from0000000800.rrd")
+    assert first[-1] == 1013 and more[0] == 1100  # nothing of 900, 1000 again
+    assert not set(first) & set(more)
+    assert set(ref_frames) <= set(first) | set(more)
+
+
+def test_a_recording_cut_short_is_read_up_to_its_last_whole_chunk(tmp_path):
+    from dem.io.rerun_recorder import last_whole_frame
+
+    doc = short_scene("sphere_drop", 1000, 400, rerun_every=50)
+    run_scene(load_scene(doc), tmp_path)
+    whole = tmp_path / "recording.rrd"
+    assert last_whole_frame(whole) == 1000
+    frames = set(_particle_steps(whole)) | {-1}
+    data = whole.read_bytes()
+    cut = tmp_path / "cut.rrd"
+    seen = set()
+    for fraction in np.linspace(0.1, 0.9, 9):  # a kill while writing: no footer, torn end
+        cut.write_bytes(data[: int(fraction * len(data))])
+        seen.add(last_whole_frame(cut))
+    assert seen <= frames and len(seen) > 1

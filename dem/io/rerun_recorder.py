@@ -143,6 +143,8 @@ class RerunRecorder(Recorder):
         self._logged_step = -1
         self._crack_step = -1  # step of the last frame whose cracks were logged
         self._key_next = False
+        #: frames up to this step are in the files of the run resumed from (not rewritten)
+        self.held_until = -1
         if colour_by not in PARTICLE_COLOURS:
             raise InputError(f"colour_by = {colour_by!r} is not one of {PARTICLE_COLOURS}")
         if bonds not in BOND_COLOURS:
@@ -471,7 +473,20 @@ class RerunRecorder(Recorder):
                 self.recording_id = RrdReader(self.path).recordings()[0].recording_id
             except Exception:  # noqa: BLE001 - an unreadable file just gets a new id
                 pass
-            self.path = self.path.with_name(f"{self.path.stem}.from{int(step):010d}.rrd")
+            # frames the earlier files already hold (a killed run went past the
+            # checkpoint, with the same state) are not written again
+            earlier = sorted(self.path.parent.glob(f"{self.path.stem}*.rrd"))
+            self.held_until = max((last_whole_frame(p) for p in earlier), default=-1)
+            new = self.path.with_name(f"{self.path.stem}.from{int(step):010d}.rrd")
+            k = 1
+            while new.exists():
+                k += 1
+                new = self.path.with_name(f"{self.path.stem}.from{int(step):010d}.{k}.rrd")
+            self.path = new
+
+    def write(self, sim) -> None:
+        if sim.step_count > self.held_until:
+            super().write(sim)
 
     def finish(self, sim) -> None:
         """The run is over: the held peak frame, then the last step as a key frame."""
@@ -528,6 +543,23 @@ class RerunRecorder(Recorder):
                     if done.is_alive():
                         _abandon(self.stream)
                 self.stream = None
+
+
+def last_whole_frame(path: Path) -> int:
+    """The last step of ``path`` at which both the particles and the energy series were
+    written; a file cut short by a kill is read up to its last complete chunk (-1: none)."""
+    from rerun.chunk import RrdReader
+
+    last = {"/world/particles": -1, "/series/energy": -1}
+    try:
+        for ch in RrdReader(path).stream():
+            if ch.entity_path in last and not ch.is_static:
+                steps = [s for s in ch.to_record_batch().column("step").to_pylist()
+                         if s is not None]
+                last[ch.entity_path] = max([last[ch.entity_path], *steps])
+    except Exception:  # noqa: BLE001 - a torn last chunk: the frames before it count
+        return min(last.values())
+    return min(last.values())
 
 
 def _abandon(stream) -> None:

@@ -22,7 +22,8 @@ _ENTRIES: dict[str, dict[str, object]] = {k: {} for k in KINDS}
 
 def register(kind: str, name: str, obj: object | None = None):
     """Register ``obj`` as the ``kind`` plug-in ``name``; without ``obj``, a decorator.
-    Registering another object under a taken name raises."""
+    Registering another object under a taken name raises (the same class defined again,
+    by a re-imported module, replaces it)."""
     if kind not in KINDS:
         raise InputError(f"plug-in kind = {kind!r} is not one of {KINDS}")
     if not isinstance(name, str) or not name:
@@ -30,12 +31,23 @@ def register(kind: str, name: str, obj: object | None = None):
 
     def add(o):
         old = _ENTRIES[kind].get(name)
-        if old is not None and old is not o and _qualname(old) != _qualname(o):
+        if old is not None and old is not o and _identity(old) != _identity(o):
             raise InputError(f"the {kind} plug-in name {name!r} is taken by {_qualname(old)}")
         _ENTRIES[kind][name] = o
         return o
 
     return add if obj is None else add(obj)
+
+
+def _identity(o) -> tuple:
+    """What makes two registrations the same plug-in: its qualified name and the file its
+    code is in (a module imported again, or under another name, registers its class
+    again)."""
+    code = getattr(o, "__code__", None)
+    if code is None and isinstance(o, type):
+        code = next((f.__code__ for f in vars(o).values() if hasattr(f, "__code__")), None)
+    source = code.co_filename if code is not None else _qualname(o)
+    return getattr(o, "__qualname__", repr(o)), source
 
 
 def _qualname(o) -> str:

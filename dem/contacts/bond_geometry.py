@@ -23,6 +23,7 @@ import numba as nb
 from ..quaternion import norm, qconj, qfrom_two_vectors, qmul, qrotate, scale
 
 E1 = (1.0, 0.0, 0.0)
+E2 = (0.0, 1.0, 0.0)
 SERIES_T2 = 2.0e-3  # series qlog while tan^2(angle/2) < 2e-3 (angle < 0.089 rad): error < 1e-17
 
 
@@ -103,6 +104,77 @@ def end_frames(qa, qb, ea, eb):
     ta = qmul(qa, ea)
     tb = qmul(qb, eb)
     return ta, tb, qmul(ta, qsqrt(qmul(qconj(ta), tb)))
+
+
+@nb.njit(cache=True, inline="always")
+def midpoint_frame(b, bi, bj, pos, quat, qea, qeb):
+    """``(rr, ta, tb, l)``: the co-rotated frame of bond ``b`` (as :func:`corot_frame`,
+    any rotation), both end frames and the chord length (m), with the mean rotation taken
+    as the normalised sum ``unit(t_a + t_b)`` (the geodesic midpoint, the same rotation as
+    ``t_a sqrt(t_a^-1 t_b)`` in fewer operations; the last bits may differ)."""
+    a = bi[b]
+    c = bj[b]
+    ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
+              (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
+    tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
+              (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
+    s = -1.0 if ta[0] * tb[0] + ta[1] * tb[1] + ta[2] * tb[2] + ta[3] * tb[3] < 0.0 else 1.0
+    qm = qunit((ta[0] + s * tb[0], ta[1] + s * tb[1], ta[2] + s * tb[2], ta[3] + s * tb[3]))
+    chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
+    _, rr, l = align_to_chord(qm, chord, True)
+    return rr, ta, tb, l
+
+
+@nb.njit(cache=True, inline="always")
+def axis_frame(b, bi, bj, pos, quat, qea, qeb):
+    """``(R, l)``: a bond frame that needs no end rotations, as a row-major 9-tuple whose
+    columns are the unit chord ``x`` and two axes ``y``, ``z`` across it, and the chord
+    length (m). ``y`` is the mean of both end frames' second axes (each particle's
+    rotation times the bond's end offset) made normal to the chord: it turns with a rigid
+    rotation of the pair and with their mean spin about the chord, so loads kept in this
+    frame stay objective; it costs two square roots where :func:`corot_frame` costs four."""
+    a = bi[b]
+    c = bj[b]
+    ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
+              (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
+    tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
+              (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
+    ya = qrotate(ta, E2)
+    yb = qrotate(tb, E2)
+    dx, dy, dz = pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2]
+    l = math.sqrt(dx * dx + dy * dy + dz * dz)
+    il = 1.0 / l
+    x = (dx * il, dy * il, dz * il)
+    y0, y1, y2 = ya[0] + yb[0], ya[1] + yb[1], ya[2] + yb[2]
+    d = y0 * x[0] + y1 * x[1] + y2 * x[2]
+    y0, y1, y2 = y0 - d * x[0], y1 - d * x[1], y2 - d * x[2]
+    iy = 1.0 / math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+    y = (y0 * iy, y1 * iy, y2 * iy)
+    z = (x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0])
+    return (x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]), l
+
+
+@nb.njit(cache=True, inline="always")
+def rotation_matrix(q):
+    """The 3x3 rotation of unit quaternion ``q`` as a 9-tuple, row major."""
+    w, x, y, z = q
+    return (1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y),
+            2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x),
+            2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y))
+
+
+@nb.njit(cache=True, inline="always")
+def mat_vec(r, v):
+    """``R v`` for a row-major 9-tuple ``R``."""
+    return (r[0] * v[0] + r[1] * v[1] + r[2] * v[2], r[3] * v[0] + r[4] * v[1] + r[5] * v[2],
+            r[6] * v[0] + r[7] * v[1] + r[8] * v[2])
+
+
+@nb.njit(cache=True, inline="always")
+def mat_t_vec(r, v):
+    """``R^T v`` for a row-major 9-tuple ``R``."""
+    return (r[0] * v[0] + r[3] * v[1] + r[6] * v[2], r[1] * v[0] + r[4] * v[1] + r[7] * v[2],
+            r[2] * v[0] + r[5] * v[1] + r[8] * v[2])
 
 
 @nb.njit(cache=True, inline="always")

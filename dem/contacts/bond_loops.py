@@ -20,37 +20,53 @@ and the leapfrog integrator, in the order and with the arithmetic of the stage l
 
 import numba as nb
 
-from dem.contacts.bond_geometry import corot_frame, qlog_general
+from dem.contacts.bond_geometry import (
+    axis_frame,
+    mat_t_vec,
+    mat_vec,
+    midpoint_frame,
+    qlog_general,
+    rotation_matrix,
+)
 from dem.gather import gather_serial
 from dem.integrator import leapfrog_serial
 from dem.loads import add_gravity
-from dem.quaternion import cross, qconj, qmul, qrotate, qrotate_inv
+from dem.quaternion import cross, qconj, qmul
 
 kernel = None  # replaced by the law's bond kernel in each compiled copy
-bond_loop_serial = None  # the serial variant of bond_loop, bound in each compiled copy
+# the serial variants of bond_chunk and bond_loop, bound in each compiled copy
+bond_chunk_serial = None
+bond_loop_serial = None
+CHUNK = 512  # bonds per parallel work item
+#: numba options of every loop here: a division by zero gives inf/nan, which the
+#: integrator's non-finite check catches, instead of a zero test on every division
+OPTIONS = {"error_model": "numpy"}
 
 
-def bond_loop(live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params, hist, dt,
-              rotations, breakable, intact, modes, break_step, ratio, step, out):
+def bond_chunk(s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
+               hist, dt, rotations, breakable, intact, modes, break_step, ratio, step, out):
+    """Bonds ``live[s0:s1]``: their loads into ``out``; returns how many broke. The
+    ``prange`` loop hands out chunks of bonds to this function, where the kernel and the
+    frame arithmetic are inlined (numba's parallel array analysis rejects that arithmetic
+    inside a ``prange`` body; one call per chunk costs nothing per bond)."""
     nbroken = 0
-    zero = (0.0, 0.0, 0.0)
-    for s in nb.prange(live.shape[0]):
+    for s in range(s0, s1):
         b = live[s]
         if not intact[b]:
             continue
         a = bi[b]
         c = bj[b]
-        _, rr, ta, tb, l = corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
-        if rotations:
+        if rotations:  # the co-rotated frame, and the end rotations relative to it
+            rr, ta, tb, l = midpoint_frame(b, bi, bj, pos, quat, qea, qeb)
+            rot = rotation_matrix(rr)
             rrc = qconj(rr)
             tha = qlog_general(qmul(rrc, ta))
             thb = qlog_general(qmul(rrc, tb))
-        else:
-            tha = zero
-            thb = zero
-        il = 1.0 / l
-        n = ((pos[c, 0] - pos[a, 0]) * il, (pos[c, 1] - pos[a, 1]) * il,
-             (pos[c, 2] - pos[a, 2]) * il)
+        else:  # a cheaper frame of the same objectivity
+            rot, l = axis_frame(b, bi, bj, pos, quat, qea, qeb)
+            tha = (0.0, 0.0, 0.0)
+            thb = (0.0, 0.0, 0.0)
+        n = (rot[0], rot[3], rot[6])  # the unit chord, the frame's first axis
         ai = l * radius[a] / (radius[a] + radius[c])
         aj = l - ai
         wa = (omega[a, 0], omega[a, 1], omega[a, 2])
@@ -59,9 +75,9 @@ def bond_loop(live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
         ub = cross(wb, (-aj * n[0], -aj * n[1], -aj * n[2]))
         dv = (vel[c, 0] + ub[0] - vel[a, 0] - ua[0], vel[c, 1] + ub[1] - vel[a, 1] - ua[1],
               vel[c, 2] + ub[2] - vel[a, 2] - ua[2])
-        du = qrotate_inv(rr, (dv[0] * dt, dv[1] * dt, dv[2] * dt))
-        dth = qrotate_inv(rr, ((wb[0] - wa[0]) * dt, (wb[1] - wa[1]) * dt,
-                               (wb[2] - wa[2]) * dt))
+        du = mat_t_vec(rot, (dv[0] * dt, dv[1] * dt, dv[2] * dt))
+        dth = mat_t_vec(rot, ((wb[0] - wa[0]) * dt, (wb[1] - wa[1]) * dt,
+                              (wb[2] - wa[2]) * dt))
         f, m, mode, r = kernel(params[b], hist[b], l, L0[b], ai, aj, du, dth, tha, thb, dt)
         ratio[b] = r
         if breakable and mode != 0:
@@ -74,14 +90,27 @@ def bond_loop(live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
                 out[b, k] = 0.0
             nbroken += 1
             continue
-        F = qrotate(rr, f)
-        M = qrotate(rr, m)
+        F = mat_vec(rot, f)
+        M = mat_vec(rot, m)
         nf = cross(n, F)
         for k in range(3):
             out[b, k] = -F[k]
             out[b, 3 + k] = -M[k] - ai * nf[k]
             out[b, 6 + k] = F[k]
             out[b, 9 + k] = M[k] - aj * nf[k]
+    return nbroken
+
+
+def bond_loop(live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params, hist, dt,
+              rotations, breakable, intact, modes, break_step, ratio, step, out):
+    nb_ = live.shape[0]
+    nchunk = (nb_ + CHUNK - 1) // CHUNK
+    nbroken = 0
+    for ch in nb.prange(nchunk):
+        nbroken += bond_chunk_serial(ch * CHUNK, min(nb_, (ch + 1) * CHUNK), live, bi, bj,
+                                     pos, vel, omega, quat, radius, L0, qea, qeb, params,
+                                     hist, dt, rotations, breakable, intact, modes,
+                                     break_step, ratio, step, out)
     return nbroken
 
 

@@ -192,7 +192,8 @@ class BondedLaw:
         :meth:`kernel` (once per kernel and process, cached on disk)."""
         from ..kernel_templates import loops_for
 
-        return loops_for(bond_loops, ("bond_loop", "fused_loop"), {"kernel": self.kernel()})
+        return loops_for(bond_loops, ("bond_chunk", "bond_loop", "fused_loop"),
+                         {"kernel": self.kernel()})
 
     def compute(self, state, dt: float, step: int, time: float) -> int:
         """Fill ``self.out`` for the current configuration; return the bonds broken this

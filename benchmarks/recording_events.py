@@ -5,7 +5,9 @@
 Runs case G's 50 x 100 mm specimen (seed 0) three times in one process: without a
 recording, recording every 2000 steps, and on events (the default), and prints for
 each the wall time, the frames, the frames between 0.9 f_c before the peak and 0.8 f_c
-after it (read back from the .rrd with rerun's dataframe API) and the file size.
+after it (read back from the .rrd with rerun's dataframe API) and the file size; then
+the cost of one captured frame at the end of the run, light (what the peak is held as,
+once per check on the rising branch) and with the bond lines, beside one step.
 """
 
 from __future__ import annotations
@@ -63,6 +65,18 @@ def main(out: Path) -> None:
         else:
             frames, window, size = 0, 0, f"{'-':>7}"
         print(f"{name:<18}{wall:8.1f}{frames:8d}{window:11d}{size}", flush=True)
+    rec, sim = test.recorder, test.sim
+    rec.bonds_every = 10**9  # no bond lines in a frame unless it is a key frame
+    for key in (False, True):
+        t0 = time.perf_counter()
+        for _ in range(20):
+            rec.capture(sim, key=key)
+        cost = (time.perf_counter() - t0) / 20
+        t0 = time.perf_counter()
+        sim.run(100)
+        step = (time.perf_counter() - t0) / 100
+        print(f"capture {'with bond lines' if key else 'light':<16}{1e3 * cost:6.2f} ms; "
+              f"one step {1e3 * step:.2f} ms", flush=True)
 
 
 if __name__ == "__main__":

@@ -93,6 +93,8 @@ def test_no_checkpoint_verifies(tmp_path):
     with pytest.raises(DamagedFileError, match="no checkpoint in .* verifies"):
         run_scene(load_scene(short_scene("sphere_drop", STEPS, EVERY)), out, resume=True,
                   report=lambda line: None)
+    with pytest.raises(DamagedFileError, match="no checkpoint in .* verifies"):  # again
+        run_scene(load_scene(short_scene("sphere_drop", STEPS, EVERY)), out, resume=True)
     assert (out / "series.csv").stat().st_size > 0, "what the run recorded stays"
 
 

@@ -69,9 +69,11 @@ def resume_from_checkpoint(sim, directory: str | os.PathLike, *,
     A damaged checkpoint (truncated, zeroed, checksum mismatch) is renamed to
     ``<name>.damaged`` and skipped for the next older one; ``on_skip(message)`` (default:
     a warning) says which and why. A checkpoint of another scene is refused with
-    :class:`~dem.errors.InputError`. Returns the step resumed from, or ``None`` when no
-    checkpoint verifies (the run starts afresh)."""
+    :class:`~dem.errors.InputError`. Returns the step resumed from, or ``None`` when
+    there is no checkpoint (the run starts afresh); when there are some and none
+    verifies, :class:`~dem.errors.DamagedFileError`."""
     report = on_skip or (lambda msg: warnings.warn(msg, stacklevel=3))
+    skipped = []
     for _, path in reversed(checkpoint_files(directory)):
         try:  # verified as a whole before anything is restored
             meta = load_snapshot(sim, path, scene_hash=scene_hash)
@@ -79,9 +81,15 @@ def resume_from_checkpoint(sim, directory: str | os.PathLike, *,
             aside = path.with_name(path.name + ".damaged")
             os.replace(path, aside)
             report(f"skipped checkpoint {path.name}: {exc}; kept as {aside.name}")
+            skipped.append(path.name)
             continue
         step = int(meta["step"])
         for rec in sim.recorders:
             rec.resume(step)
         return step
+    skipped += [p.name for p in sorted(Path(directory).glob("checkpoint_*.damaged"))
+                if p.name[:-len(".damaged")] not in skipped]
+    if skipped:  # starting afresh would overwrite what the run recorded: refuse
+        raise DamagedFileError(f"no checkpoint in {directory} verifies ({', '.join(skipped)} "
+                               "damaged): remove the folder's outputs to start afresh")
     return None

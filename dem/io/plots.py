@@ -280,7 +280,7 @@ def plot_series(data: Mapping[str, np.ndarray], path: str | os.PathLike, *,
     contains ``travel``) gets a first panel of every force column (``force`` or ``load``
     in the name) against that travel. A column whose end would be flattened by an
     earlier spike (an impact) gets a second panel zoomed on its settled end. Broken bonds
-    are drawn when the run has bonds."""
+    by mode are drawn when any broke."""
     if "time" not in data:
         raise InputError("series data needs a 'time' column")
     t = np.asarray(data["time"], float)
@@ -293,10 +293,8 @@ def plot_series(data: Mapping[str, np.ndarray], path: str | os.PathLike, *,
     if travel is not None and forces:
         panels.append(("against_travel", travel))
     panels += [("series", "kinetic_energy")] if "kinetic_energy" in data else []
-    bonded = "broken_tension" in data and (np.any(np.asarray(data.get("bonds_intact", 0)))
-                                           or any(np.any(data[f"broken_{m}"]) for m in
-                                                  _MODE_ORDER if f"broken_{m}" in data))
-    panels += [("broken", "")] if bonded else []
+    broke = any(np.any(data[f"broken_{m}"]) for m in _MODE_ORDER if f"broken_{m}" in data)
+    panels += [("broken", "")] if broke else []
     for k in extra:
         panels.append(("series", k))
         if settled_range(np.asarray(data[k], float)) is not None:

@@ -222,3 +222,19 @@ def test_a_law_cannot_join_a_second_simulation_and_duplicates_are_refused():
         other.add_bonds([0], [1], law)
     with pytest.raises(dem.InputError, match="both join particles 0 and 1"):
         other.add_bonds([0, 1], [1, 0], ParallelBond(KN, KS, radius=R))
+
+
+def test_energy_balance_closes_for_the_parallel_bond():
+    """Work of the loads = kinetic + elastic (the law's elastic_energy) + dissipated, on a
+    cantilever bent, twisted and pulled through its dynamic response."""
+    from dem.energy import EnergyBalance
+
+    sim, law = chain()
+    sim.damping = 0.05
+    sim.add_load(8, force=(0.0, P, 0.3 * P), moment=(20.0, 0, 0), ramp_time=2e-3)
+    eb = EnergyBalance(sim)
+    sim.run(20000)
+    s = eb.summary()
+    assert s["delta_elastic"] > 0.5 * s["work_loads"] > 0
+    assert s["dissipated"] > 0
+    assert eb.error() < 5e-4

@@ -170,6 +170,7 @@ def test_injected_checkpoint_write_fault_leaves_no_partial_file(tmp_path, monkey
     read_snapshot(out / "checkpoints" / names[-1])
 
 
+@pytest.mark.slow
 def test_full_disk_stops_dem_run_within_a_bounded_time(tmp_path):
     """The cantilever scene on a 64 KiB tmpfs: before, the rerun recorder's final flush
     hung in 3 of 5 tries. Now: exit code 4, one line naming the file and errno 28."""

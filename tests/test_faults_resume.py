@@ -222,6 +222,7 @@ def test_recorders_write_the_final_state_and_a_resumed_recording_repeats_nothing
     assert set(ref_frames) <= set(first) | set(more)
 
 
+@pytest.mark.filterwarnings("ignore:RRD file has no footer")  # what a cut file gets
 def test_a_recording_cut_short_is_read_up_to_its_last_whole_chunk(tmp_path):
     from dem.io.rerun_recorder import last_whole_frame
 

@@ -93,10 +93,9 @@ def plot_stress_strain(strain, stress, path: str | os.PathLike, *, fc: float | N
                 label="plate travel / initial height (includes the plate overlaps)")
         back = np.flatnonzero(np.diff(eps) < 0)
         if back.size:
-            ax.annotate("measured strain runs back:\nthe plate overlaps shrink\nas the "
-                        "specimen unloads", xy=(1e3 * eps[back[0]], sig[back[0]] / 1e6),
-                        xytext=(0.05, 0.55), textcoords="axes fraction", fontsize=8,
-                        arrowprops={"arrowstyle": "->", "color": "0.4"})
+            ax.plot(1e3 * eps[back], sig[back] / 1e6, "v", color="C0", ms=4, ls="none",
+                    label="measured strain runs back here: the plate overlaps\n"
+                          "shrink as the specimen unloads")
     peak = int(np.nanargmax(sig))
     fc_pa = float(sig[peak]) if fc is None else float(fc)
     if fc_pa > 0:
@@ -113,7 +112,7 @@ def plot_stress_strain(strain, stress, path: str | os.PathLike, *, fc: float | N
     ax.grid(alpha=0.3)
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=0)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8)  # off the data
     return _save(fig, path)
 
 

@@ -12,7 +12,7 @@ once per check on the rising branch) and with the bond lines, beside one step.
 
 from __future__ import annotations
 
-import sys
+import argparse
 import tempfile
 import time
 from pathlib import Path
@@ -80,4 +80,7 @@ def main(out: Path) -> None:
 
 
 if __name__ == "__main__":
-    main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp()))
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("out", nargs="?", type=Path, default=None,
+                        help="folder for the recordings (default: a temporary one)")
+    main(parser.parse_args().out or Path(tempfile.mkdtemp()))

@@ -4,8 +4,8 @@ A *template* is a module source (``dem/contacts/contact_loops.py``,
 ``dem/contacts/bond_loops.py``) whose loops call module-level names it leaves unbound:
 the law's jitted kernels; a loop may call another loop's compiled variant by the name
 ``<loop>_serial`` or ``<loop>_parallel``, and a template's ``OPTIONS`` dict (numba
-options such as ``error_model``) applies to all its loops. :func:`loops_for` compiles a template once per
-set of kernels and process, serial and parallel variants of each loop:
+options such as ``error_model``) applies to all its loops. :func:`loops_for` compiles a
+template once per set of kernels and process, serial and parallel variants of each loop:
 
 - where every kernel is importable by name (defined at module level of an importable
   module), as a generated module file that imports them, so numba caches the compiled
@@ -56,8 +56,9 @@ def loops_dir() -> Path:
 
 def loops_for(template: types.ModuleType, loops: tuple[str, ...], kernels: dict) -> dict:
     """``{loop name: (serial, parallel)}`` dispatchers of the functions ``loops`` of the
-    module ``template``, with its unbound globals ``kernels`` (name -> jitted function)
-    bound; compiled once per process and, where possible, cached on disk."""
+    module ``template``, with its unbound globals ``kernels`` (name -> jitted function, or
+    a number: a compile-time constant such as an array width) bound; compiled once per
+    process and, where possible, cached on disk."""
     key = (template.__name__, loops, tuple(sorted(kernels.items(), key=lambda kv: kv[0])))
     if key not in _COMPILED:
         _COMPILED[key] = (_cached(template, loops, kernels)
@@ -163,6 +164,10 @@ def _cached(template, loops, kernels) -> dict | None:
     tsource = Path(template.__file__).read_text()
     lines, parts, modules, extra = [], [], [], ""
     for bound, kernel in sorted(kernels.items()):
+        if isinstance(kernel, (bool, int, float)):  # a compile-time constant of the loops
+            lines.append(f"{bound} = {kernel!r}")
+            parts.append(f"{bound}{kernel!r}".replace(".", "p").replace("-", "m"))
+            continue
         named = kernel_name(kernel)
         if named is not None:
             lines.append(f"from {named[0]} import {named[1]} as {bound}  # noqa: E402")

@@ -62,7 +62,7 @@ def _run(tmp_path, scale: float) -> dict:
 def test_script_kernel_loops_are_cached_and_keyed_by_source(tmp_path):
     first = _run(tmp_path, 1.0)
     second = _run(tmp_path, 1.0)
-    assert first["module"].startswith("dem_bond_loops_script_my_kernel_")
+    assert first["module"].startswith("dem_bond_loops_") and "script_my_kernel_" in first["module"]
     assert first["misses"] >= 1 and first["hits"] == 0
     assert second["hits"] >= 1 and second["misses"] == 0
     assert first["x"] == second["x"]

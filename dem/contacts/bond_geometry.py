@@ -107,44 +107,31 @@ def end_frames(qa, qb, ea, eb):
 
 
 @nb.njit(cache=True, inline="always")
-def midpoint_frame(b, bi, bj, pos, quat, qea, qeb):
-    """``(rr, ta, tb, l)``: the co-rotated frame of bond ``b`` (as :func:`corot_frame`,
-    any rotation), both end frames and the chord length (m), with the mean rotation taken
-    as the normalised sum ``unit(t_a + t_b)`` (the geodesic midpoint, the same rotation as
-    ``t_a sqrt(t_a^-1 t_b)`` in fewer operations; the last bits may differ)."""
-    a = bi[b]
-    c = bj[b]
-    ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
-              (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
-    tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
-              (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
+def midpoint_frame(ta, tb, chord):
+    """``(rr, l)``: the co-rotated frame of a bond with end frames ``ta``, ``tb`` (as
+    :func:`corot_frame`, any rotation) and the chord length (m), with the mean rotation
+    taken as the normalised sum ``unit(t_a + t_b)`` (the geodesic midpoint, the same
+    rotation as ``t_a sqrt(t_a^-1 t_b)`` in fewer operations; the last bits may differ)."""
     s = -1.0 if ta[0] * tb[0] + ta[1] * tb[1] + ta[2] * tb[2] + ta[3] * tb[3] < 0.0 else 1.0
     qm = qunit((ta[0] + s * tb[0], ta[1] + s * tb[1], ta[2] + s * tb[2], ta[3] + s * tb[3]))
-    chord = (pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2])
     _, rr, l = align_to_chord(qm, chord, True)
-    return rr, ta, tb, l
+    return rr, l
 
 
 @nb.njit(cache=True, inline="always")
-def axis_frame(b, bi, bj, pos, quat, qea, qeb):
+def axis_frame(ta, tb, chord):
     """``(R, l)``: a bond frame that needs no end rotations, as a row-major 9-tuple whose
-    columns are the unit chord ``x`` and two axes ``y``, ``z`` across it, and the chord
-    length (m). ``y`` is the mean of both end frames' second axes (each particle's
-    rotation times the bond's end offset) made normal to the chord: it turns with a rigid
-    rotation of the pair and with their mean spin about the chord, so loads kept in this
-    frame stay objective; it costs two square roots where :func:`corot_frame` costs four."""
-    a = bi[b]
-    c = bj[b]
-    ta = qmul((quat[a, 0], quat[a, 1], quat[a, 2], quat[a, 3]),
-              (qea[b, 0], qea[b, 1], qea[b, 2], qea[b, 3]))
-    tb = qmul((quat[c, 0], quat[c, 1], quat[c, 2], quat[c, 3]),
-              (qeb[b, 0], qeb[b, 1], qeb[b, 2], qeb[b, 3]))
+    columns are the unit ``chord`` ``x`` and two axes ``y``, ``z`` across it, and the chord
+    length (m). ``y`` is the mean of the end frames' (``ta``, ``tb``: each particle's
+    rotation times the bond's end offset) second axes made normal to the chord: it turns
+    with a rigid rotation of the pair and with their mean spin about the chord, so loads
+    kept in this frame stay objective; it costs two square roots where
+    :func:`corot_frame` costs four."""
     ya = qrotate(ta, E2)
     yb = qrotate(tb, E2)
-    dx, dy, dz = pos[c, 0] - pos[a, 0], pos[c, 1] - pos[a, 1], pos[c, 2] - pos[a, 2]
-    l = math.sqrt(dx * dx + dy * dy + dz * dz)
+    l = math.sqrt(chord[0] * chord[0] + chord[1] * chord[1] + chord[2] * chord[2])
     il = 1.0 / l
-    x = (dx * il, dy * il, dz * il)
+    x = (chord[0] * il, chord[1] * il, chord[2] * il)
     y0, y1, y2 = ya[0] + yb[0], ya[1] + yb[1], ya[2] + yb[2]
     d = y0 * x[0] + y1 * x[1] + y2 * x[2]
     y0, y1, y2 = y0 - d * x[0], y1 - d * x[1], y2 - d * x[2]

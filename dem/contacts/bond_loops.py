@@ -19,6 +19,7 @@ and the leapfrog integrator, in the order and with the arithmetic of the stage l
 """
 
 import numba as nb
+import numpy as np
 
 from dem.contacts.bond_geometry import (
     axis_frame,
@@ -34,70 +35,129 @@ from dem.loads import add_gravity
 from dem.quaternion import cross, qconj, qmul
 
 kernel = None  # replaced by the law's bond kernel in each compiled copy
+NPAR = 0  # parameters per bond (the width of params), bound in each compiled copy
+NHIST = 0  # history floats per bond, bound in each compiled copy
 # the serial variants of bond_chunk and bond_loop, bound in each compiled copy
 bond_chunk_serial = None
 bond_loop_serial = None
 CHUNK = 512  # bonds per parallel work item
+BLOCK = 32  # bonds per block of scratch rows
+ROWS_IN = 31  # scratch rows of particle and bond data (see bond_chunk)
 #: numba options of every loop here: a division by zero gives inf/nan, which the
 #: integrator's non-finite check catches, instead of a zero test on every division
 OPTIONS = {"error_model": "numpy"}
 
 
+@nb.njit(inline="always")
+def _ends(t, s):
+    """Both end frames and the chord of bond ``s`` of the scratch ``t``."""
+    ta = qmul((t[0, s], t[1, s], t[2, s], t[3, s]), (t[8, s], t[9, s], t[10, s], t[11, s]))
+    tb = qmul((t[4, s], t[5, s], t[6, s], t[7, s]), (t[12, s], t[13, s], t[14, s], t[15, s]))
+    return ta, tb, (t[16, s], t[17, s], t[18, s])
+
+
+@nb.njit(inline="always")
+def _loads(t, s, rot, l, tha, thb, dt, rp, rh, ro):
+    """Kinematics at the contact point, the kernel, and the loads on both ends of bond
+    ``s`` of the scratch ``t`` in the frame ``rot`` (rows ``ro`` on)."""
+    n = (rot[0], rot[3], rot[6])  # the unit chord, the frame's first axis
+    ai = l * t[28, s] / (t[28, s] + t[29, s])
+    aj = l - ai
+    wa = (t[22, s], t[23, s], t[24, s])
+    wb = (t[25, s], t[26, s], t[27, s])
+    ua = cross(wa, (ai * n[0], ai * n[1], ai * n[2]))
+    ub = cross(wb, (-aj * n[0], -aj * n[1], -aj * n[2]))
+    dv = (t[19, s] + ub[0] - ua[0], t[20, s] + ub[1] - ua[1], t[21, s] + ub[2] - ua[2])
+    du = mat_t_vec(rot, (dv[0] * dt, dv[1] * dt, dv[2] * dt))
+    dth = mat_t_vec(rot, ((wb[0] - wa[0]) * dt, (wb[1] - wa[1]) * dt, (wb[2] - wa[2]) * dt))
+    f, mo, mode, r = kernel(t[rp:rh, s], t[rh:ro, s], l, t[30, s], ai, aj, du, dth, tha, thb,
+                            dt)
+    F = mat_vec(rot, f)
+    M = mat_vec(rot, mo)
+    nf = cross(n, F)
+    for k in range(3):
+        t[ro + k, s] = -F[k]
+        t[ro + 3 + k, s] = -M[k] - ai * nf[k]
+        t[ro + 6 + k, s] = F[k]
+        t[ro + 9 + k, s] = M[k] - aj * nf[k]
+    t[ro + 12, s] = mode
+    t[ro + 13, s] = r
+
+
 def bond_chunk(s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
                hist, dt, rotations, breakable, intact, modes, break_step, ratio, step, out):
-    """Bonds ``live[s0:s1]``: their loads into ``out``; returns how many broke. The
-    ``prange`` loop hands out chunks of bonds to this function, where the kernel and the
-    frame arithmetic are inlined (numba's parallel array analysis rejects that arithmetic
-    inside a ``prange`` body; one call per chunk costs nothing per bond)."""
+    """Bonds ``live[s0:s1]``: their loads into ``out``; returns how many broke.
+
+    Block by block of ``BLOCK`` bonds, in three loops: a gather of each bond's particle and
+    bond data into the rows of a scratch (structure of arrays: row ``r`` holds one quantity
+    of every bond of the block), the arithmetic on those rows alone (frame, kinematics, the
+    kernel, the loads: no indirect access, so the compiler keeps several bonds in flight),
+    and the scatter of loads, history and breakage. The ``prange`` loop hands out chunks to
+    this function, where the kernel is inlined (numba's parallel array analysis rejects the
+    frame arithmetic inside a ``prange`` body)."""
+    npar = NPAR  # compile-time constants: the compiler sizes and unrolls with them
+    nh = NHIST
+    rp = ROWS_IN  # parameter rows, then history rows, then the results
+    rh = rp + npar
+    ro = rh + nh
+    t = np.empty((ro + 14, BLOCK))
     nbroken = 0
-    for s in range(s0, s1):
-        b = live[s]
-        if not intact[b]:
-            continue
-        a = bi[b]
-        c = bj[b]
-        if rotations:  # the co-rotated frame, and the end rotations relative to it
-            rr, ta, tb, l = midpoint_frame(b, bi, bj, pos, quat, qea, qeb)
-            rot = rotation_matrix(rr)
-            rrc = qconj(rr)
-            tha = qlog_general(qmul(rrc, ta))
-            thb = qlog_general(qmul(rrc, tb))
+    for b0 in range(s0, s1, BLOCK):
+        m = min(BLOCK, s1 - b0)
+        for s in range(m):  # gather
+            b = live[b0 + s]
+            a = bi[b]
+            c = bj[b]
+            for r in range(4):
+                t[r, s] = quat[a, r]
+                t[4 + r, s] = quat[c, r]
+                t[8 + r, s] = qea[b, r]
+                t[12 + r, s] = qeb[b, r]
+            for r in range(3):
+                t[16 + r, s] = pos[c, r] - pos[a, r]
+                t[19 + r, s] = vel[c, r] - vel[a, r]
+                t[22 + r, s] = omega[a, r]
+                t[25 + r, s] = omega[c, r]
+            t[28, s] = radius[a]
+            t[29, s] = radius[c]
+            t[30, s] = L0[b]
+            for r in range(npar):
+                t[rp + r, s] = params[b, r]
+            for r in range(nh):
+                t[rh + r, s] = hist[b, r]
+        if rotations:  # arithmetic on the rows: one loop per frame, no branch inside
+            for s in range(m):
+                ta, tb, chord = _ends(t, s)
+                rr, l = midpoint_frame(ta, tb, chord)
+                rrc = qconj(rr)
+                _loads(t, s, rotation_matrix(rr), l, qlog_general(qmul(rrc, ta)),
+                       qlog_general(qmul(rrc, tb)), dt, rp, rh, ro)
         else:  # a cheaper frame of the same objectivity
-            rot, l = axis_frame(b, bi, bj, pos, quat, qea, qeb)
-            tha = (0.0, 0.0, 0.0)
-            thb = (0.0, 0.0, 0.0)
-        n = (rot[0], rot[3], rot[6])  # the unit chord, the frame's first axis
-        ai = l * radius[a] / (radius[a] + radius[c])
-        aj = l - ai
-        wa = (omega[a, 0], omega[a, 1], omega[a, 2])
-        wb = (omega[c, 0], omega[c, 1], omega[c, 2])
-        ua = cross(wa, (ai * n[0], ai * n[1], ai * n[2]))
-        ub = cross(wb, (-aj * n[0], -aj * n[1], -aj * n[2]))
-        dv = (vel[c, 0] + ub[0] - vel[a, 0] - ua[0], vel[c, 1] + ub[1] - vel[a, 1] - ua[1],
-              vel[c, 2] + ub[2] - vel[a, 2] - ua[2])
-        du = mat_t_vec(rot, (dv[0] * dt, dv[1] * dt, dv[2] * dt))
-        dth = mat_t_vec(rot, ((wb[0] - wa[0]) * dt, (wb[1] - wa[1]) * dt,
-                              (wb[2] - wa[2]) * dt))
-        f, m, mode, r = kernel(params[b], hist[b], l, L0[b], ai, aj, du, dth, tha, thb, dt)
-        ratio[b] = r
-        if breakable and mode != 0:
-            intact[b] = False
-            modes[b] = mode
-            break_step[b] = step
-            for k in range(hist.shape[1]):
-                hist[b, k] = 0.0
+            zero = (0.0, 0.0, 0.0)
+            for s in range(m):
+                ta, tb, chord = _ends(t, s)
+                rot, l = axis_frame(ta, tb, chord)
+                _loads(t, s, rot, l, zero, zero, dt, rp, rh, ro)
+        for s in range(m):  # scatter, breakage
+            b = live[b0 + s]
+            if not intact[b]:
+                continue
+            ratio[b] = t[ro + 13, s]
+            mode = int(t[ro + 12, s])
+            if breakable and mode != 0:
+                intact[b] = False
+                modes[b] = mode
+                break_step[b] = step
+                for k in range(nh):
+                    hist[b, k] = 0.0
+                for k in range(12):
+                    out[b, k] = 0.0
+                nbroken += 1
+                continue
+            for k in range(nh):
+                hist[b, k] = t[rh + k, s]
             for k in range(12):
-                out[b, k] = 0.0
-            nbroken += 1
-            continue
-        F = mat_vec(rot, f)
-        M = mat_vec(rot, m)
-        nf = cross(n, F)
-        for k in range(3):
-            out[b, k] = -F[k]
-            out[b, 3 + k] = -M[k] - ai * nf[k]
-            out[b, 6 + k] = F[k]
-            out[b, 9 + k] = M[k] - aj * nf[k]
+                out[b, k] = t[ro + k, s]
     return nbroken
 
 

@@ -193,7 +193,8 @@ class BondedLaw:
         from ..kernel_templates import loops_for
 
         return loops_for(bond_loops, ("bond_chunk", "bond_loop", "fused_loop"),
-                         {"kernel": self.kernel()})
+                         {"kernel": self.kernel(), "NPAR": int(self.params.shape[1]),
+                          "NHIST": int(self.hist.shape[1])})
 
     def compute(self, state, dt: float, step: int, time: float) -> int:
         """Fill ``self.out`` for the current configuration; return the bonds broken this

@@ -83,7 +83,8 @@ def bench_packing(quick: bool) -> dict:
             for seed in (2, 3) if quick else (2, 3, 4):
                 for which in ("before", "now"):
                     stats.append(_pack(which, 0.05, seed, 1, 600))
-    stats = [r for r in timing if r.get("threads") == 1] + stats
+    # one pack per diameter and packer: the one-thread one (two threads at 200 mm)
+    stats = [r for r in timing if r.get("threads") == 1 or r["diameter_mm"] >= 150] + stats
     keys = ("packer", "diameter_mm", "seed", "particles", "porosity", "r_mean_mm", "ks_p",
             "bonds_per_particle_eta_1.2", "anisotropy_eta_1.2")
     cols = ("packer", "diameter_mm", "seed", "threads", "particles", "wall_s", "cpu_s",

@@ -736,6 +736,8 @@ def markdown(res: dict) -> str:
                 md.append(_table(v))
             elif isinstance(v, dict):
                 md.append(f"\n**{k}**\n\n" + _table([v]))
+            elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+                md.append(f"\n**{k}**\n\n" + _table(v))
             else:
                 md.append(f"\n{k}: {v}\n")
     return "\n".join(md)

@@ -14,6 +14,7 @@ import pytest
 import dem
 from dem.bonding import bond_pairs
 from dem.contacts import tbbm_kernels as T
+from dem.contacts.bond_partition import bond_parts
 from dem.energy import EnergyBalance
 from dem.gather import build_csr, gather_serial
 from dem.parallel import PARALLEL_BONDS
@@ -57,7 +58,7 @@ def _by_gather(st, law):
 
 def _direct(st, law, nparts):
     """Forces and torques from the direct kernel over ``nparts`` parts."""
-    plive, pstart, pbound, dstart = T.bond_parts(law.i, law.j, law.live, st.n, nparts)
+    plive, pstart, pbound, dstart = bond_parts(law.i, law.j, law.live, st.n, nparts)
     force, torque = np.zeros_like(st.force), np.zeros_like(st.torque)
     nflag, ndef = np.zeros(nparts, np.int64), np.zeros(nparts, np.int64)
     dpid, dbuf = np.zeros(dstart[-1], np.int64), np.zeros((dstart[-1], 6))
@@ -84,7 +85,7 @@ def test_direct_loads_equal_compute_and_gather(nparts, flip):
         assert ndef.sum() > 0  # ends across a part boundary were deferred
     assert np.all(ndef <= np.diff(dstart))  # within each part's buffer
     if not flip:  # end A is the lower, own end: exactly the upper ends past the part defer
-        _, pstart, pbound, _ = T.bond_parts(law.i, law.j, law.live, st.n, nparts)
+        _, pstart, pbound, _ = bond_parts(law.i, law.j, law.live, st.n, nparts)
         part = np.searchsorted(pbound, law.i, side="right") - 1
         assert np.all((pbound[part] <= law.i) & (law.i < pbound[part + 1]))
         across = np.bincount(part, weights=law.j >= pbound[part + 1], minlength=nparts)

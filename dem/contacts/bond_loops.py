@@ -85,8 +85,11 @@ def _loads(t, s, rot, l, tha, thb, dt, rp, rh, ro):
 
 
 def bond_chunk(s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
-               hist, dt, rotations, breakable, intact, modes, break_step, ratio, step, out):
-    """Bonds ``live[s0:s1]``: their loads into ``out``; returns how many broke.
+               hist, dt, rotations, breakable, intact, modes, break_step, ratio, step, out,
+               direct, q0, q1, force, torque, dpid, dbuf, slot):
+    """Bonds ``live[s0:s1]``: their loads into ``out`` and, where ``direct``, onto
+    ``force`` and ``torque`` of the particles ``q0 <= p < q1`` (the ends on other particles
+    deferred to ``dpid``/``dbuf`` from ``slot``); returns ``(broken, next free slot)``.
 
     Block by block of ``BLOCK`` bonds, in three loops: a gather of each bond's particle and
     bond data into the rows of a scratch (structure of arrays: row ``r`` holds one quantity
@@ -158,7 +161,20 @@ def bond_chunk(s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb
                 hist[b, k] = t[rh + k, s]
             for k in range(12):
                 out[b, k] = t[ro + k, s]
-    return nbroken
+            if direct:
+                for end in range(2):
+                    q = bi[b] if end == 0 else bj[b]
+                    r0 = ro + 6 * end
+                    if q0 <= q < q1:
+                        for k in range(3):
+                            force[q, k] += t[r0 + k, s]
+                            torque[q, k] += t[r0 + 3 + k, s]
+                    else:
+                        dpid[slot] = q
+                        for k in range(6):
+                            dbuf[slot, k] = t[r0 + k, s]
+                        slot += 1
+    return nbroken, slot
 
 
 def bond_loop(live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params, hist, dt,
@@ -166,11 +182,39 @@ def bond_loop(live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
     nb_ = live.shape[0]
     nchunk = (nb_ + CHUNK - 1) // CHUNK
     nbroken = 0
+    none = np.zeros((0, 3))
     for ch in nb.prange(nchunk):
         nbroken += bond_chunk_serial(ch * CHUNK, min(nb_, (ch + 1) * CHUNK), live, bi, bj,
                                      pos, vel, omega, quat, radius, L0, qea, qeb, params,
                                      hist, dt, rotations, breakable, intact, modes,
-                                     break_step, ratio, step, out)
+                                     break_step, ratio, step, out, False, 0, 0, none, none,
+                                     np.zeros(0, np.int64), np.zeros((0, 6)), 0)[0]
+    return nbroken
+
+
+def bond_add(pstart, pbound, plive, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb,
+             params, hist, dt, rotations, breakable, intact, modes, break_step, ratio, step,
+             out, force, torque, dstart, ndef, dpid, dbuf):
+    """The loads added straight onto ``force``/``torque`` as well as written to ``out``:
+    part ``p`` of the split (:mod:`dem.contacts.bond_partition`) in one thread, on its own
+    particles; the deferred ends added afterwards, part by part in a fixed order. Returns
+    how many bonds broke."""
+    nparts = pbound.shape[0] - 1
+    nbroken = 0
+    for p in nb.prange(nparts):
+        n, slot = bond_chunk_serial(pstart[p], pstart[p + 1], plive, bi, bj, pos, vel, omega,
+                                    quat, radius, L0, qea, qeb, params, hist, dt, rotations,
+                                    breakable, intact, modes, break_step, ratio, step, out,
+                                    True, pbound[p], pbound[p + 1], force, torque, dpid, dbuf,
+                                    dstart[p])
+        ndef[p] = slot - dstart[p]
+        nbroken += n
+    for p in range(nparts):
+        for s in range(dstart[p], dstart[p] + ndef[p]):
+            q = dpid[s]
+            for r in range(3):
+                force[q, r] += dbuf[s, r]
+                torque[q, r] += dbuf[s, 3 + r]
     return nbroken
 
 

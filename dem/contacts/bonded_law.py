@@ -37,12 +37,19 @@ the particles, :meth:`accumulate`); the bookkeeping contract is then stated ther
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from ..errors import InputError
 from ..validation import check_indices
 from . import bond_loops
 from .bond_geometry import initial_frames
+from .bond_partition import BondParts
+
+#: each accumulating law's split of its bonds into parts (derived from ``live``, so kept
+#: outside the law and out of snapshots)
+_PARTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 #: Failure modes recorded per bond (``mode`` array). 0 means intact.
 BOND_MODES = {0: "intact", 1: "compression", 2: "tension", 3: "shear", 4: "other"}
@@ -95,10 +102,6 @@ class BondedLaw:
     #: set by a consumer that reads the rows of ``out`` every step (the energy balance):
     #: the engine then always calls :meth:`compute` and gathers, never :meth:`accumulate`
     keep_end_loads: bool = False
-
-    #: True where the engine may call :meth:`accumulate` instead of :meth:`compute` plus
-    #: the gather (a law that can add its loads onto the particles race-free itself)
-    adds_loads_directly: bool = False
 
     # ------------------------------------------------------------------ binding
     def bind(self, state, i, j, **per_bond) -> None:
@@ -192,7 +195,7 @@ class BondedLaw:
         :meth:`kernel` (once per kernel and process, cached on disk)."""
         from ..kernel_templates import loops_for
 
-        return loops_for(bond_loops, ("bond_chunk", "bond_loop", "fused_loop"),
+        return loops_for(bond_loops, ("bond_chunk", "bond_loop", "bond_add", "fused_loop"),
                          {"kernel": self.kernel(), "NPAR": int(self.params.shape[1]),
                           "NHIST": int(self.hist.shape[1])})
 
@@ -233,12 +236,41 @@ class BondedLaw:
             self.needs_end_rotations, self.intact, self.mode, self.break_step,
             self.utilisation)
 
+    @property
+    def adds_loads_directly(self) -> bool:
+        """True where the engine calls :meth:`accumulate` instead of :meth:`compute` plus
+        the gather: an engine law at a parallel size (``dem.parallel.PARALLEL_BONDS``) when
+        no one asks for the rows of ``out`` every step (``keep_end_loads``)."""
+        from ..parallel import PARALLEL_BONDS
+
+        return (self.kernel() is not None and self.n_bonds >= PARALLEL_BONDS
+                and not self.keep_end_loads)
+
     def accumulate(self, state, dt: float, step: int, time: float) -> int:
         """Add the end loads of the current configuration straight onto ``state.force``
-        and ``state.torque`` (no rows of ``out``); return bonds broken this step. Only
-        called where :attr:`adds_loads_directly` is True."""
-        raise NotImplementedError(f"{type(self).__name__} fills out rows; it does not "
-                                  "accumulate")
+        and ``state.torque`` (no gather; ``out`` is still written); return bonds broken
+        this step. Each thread adds the loads of one part of the bonds onto the particles
+        that part owns (:mod:`dem.contacts.bond_partition`): race-free, no atomics."""
+        import numba
+
+        if self.kernel() is None:
+            raise NotImplementedError(f"{type(self).__name__} fills out rows; it does not "
+                                      "accumulate")
+        parts = _PARTS.get(self)
+        if (parts is None or parts.live is not self.live
+                or parts.nparts != numba.get_num_threads()):
+            parts = BondParts(self.i, self.j, self.live, state.n, numba.get_num_threads())
+            _PARTS[self] = parts
+        _, parallel = self.loops()["bond_add"]
+        nbroken = parallel(parts.pstart, parts.pbound, parts.plive, self.i, self.j, state.pos,
+                           state.vel, state.omega, state.quat, state.radius, self.L0,
+                           self.qea, self.qeb, self.params, self.hist, dt,
+                           self.needs_end_rotations, True, self.intact, self.mode,
+                           self.break_step, self.utilisation, step, self.out, state.force,
+                           state.torque, parts.dstart, parts.ndef, parts.dpid, parts.dbuf)
+        if nbroken:
+            self.break_time[self.break_step == step] = time
+        return int(nbroken)
 
     def end_loads(self) -> np.ndarray:
         """Global end loads on the particles (n_bonds, 12), the layout of ``out``. A law

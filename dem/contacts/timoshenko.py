@@ -27,11 +27,11 @@ import numpy as np
 from ..parallel import PARALLEL_BONDS
 from ..validation import check_positive, check_range
 from .bond_geometry import mean_frames
+from .bond_partition import BondParts
 from .bonded_law import BondedLaw
 from .strengths import draw_strengths
 from .tbbm_kernels import (
     CHUNK,
-    BondParts,
     assemble_triplets,
     broken_now,
     corot_add,

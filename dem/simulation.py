@@ -81,6 +81,8 @@ class Simulation:
         self.step_count = 0
         self.time = 0.0
         self._time_origin = (0, 0.0)  # (step, time) where the present dt took over
+        #: (start step, steps in a row below tol) of a run_until_static in progress
+        self.static_progress: tuple[int, int] | None = None
         self.max_speed = 0.0
         #: counts the times code outside the time step got control (each run's start,
         #: after each operation): stages that keep bounds on how far particles moved
@@ -305,7 +307,10 @@ class Simulation:
         """Step until the fastest particle (``max(|v|, |w| r)``) stays below ``tol`` (m/s)
         for ``confirm`` consecutive steps, after the loads have settled.
 
-        Returns the steps taken; raises :class:`NotStaticError` at ``max_steps``.
+        Returns the steps taken; raises :class:`NotStaticError` at ``max_steps``. A call
+        after one that was interrupted (an exception in an operation, or a restored
+        snapshot of a run in progress) continues that run: its steps and its count of
+        steps below ``tol``.
         """
         check_range("tol", tol, 0.0, None, low_inclusive=False)
         pipe = self.pipeline
@@ -313,8 +318,14 @@ class Simulation:
         settle = max([ld.settled_by() for ld in self.loads], default=0.0)
         if not np.isfinite(settle):
             raise InputError("run_until_static needs loads that settle (no time_function)")
-        start = self.step_count
-        taken = self._advance(pipe, max_steps, (tol, confirm, min_steps, settle))
+        # a static run interrupted (or restored from a snapshot taken during one) goes on
+        # counting from its start, so it stops where the uninterrupted run would have
+        start, below = self.static_progress or (self.step_count, 0)
+        done = self.step_count - start
+        self.static_progress = (start, below)
+        taken = done + self._advance(pipe, max(max_steps - done, 0),
+                                     (tol, confirm, min_steps, settle), done, below)
+        self.static_progress = None
         if taken >= max_steps:
             floor = self.speed_resolution()
             hint = (f" The tolerance is near the speed resolution of double precision here "
@@ -330,7 +341,8 @@ class Simulation:
         """Smallest speed a step can still resolve: ``eps max|x| / dt`` (m/s)."""
         return float(np.finfo(float).eps * np.max(np.abs(self.state.pos)) / self.dt)
 
-    def _advance(self, pipe: Pipeline, steps: int, static) -> int:
+    def _advance(self, pipe: Pipeline, steps: int, static, k0: int = 0,
+                 below: int = 0) -> int:
         st = self.state
         dt = self.dt
         inv_m = np.where(st.mass > 0, 1.0 / st.mass, 0.0)
@@ -353,8 +365,7 @@ class Simulation:
                 every >= MIN_CHUNK for every, _ in ops):
             fused = fused_runner(self, stages)
             if fused is not None:
-                return self._advance_fused(fused, steps, static)
-        below = 0
+                return self._advance_fused(fused, steps, static, k0, below)
         if static is not None:
             tol2 = static[0] ** 2
         for k in range(steps):
@@ -381,30 +392,30 @@ class Simulation:
             self.max_speed = math.sqrt(vmax2)
             if self.max_speed > vlim:
                 self._trip_guard()
+            if static is not None:  # counted before the operations, which may checkpoint
+                slow = vmax2 < tol2 and k0 + k + 1 >= static[2] and self.time >= static[3]
+                below = below + 1 if slow else 0
+                self.static_progress = (self.static_progress[0], below)
             for every, func in ops:
                 if self.step_count % every == 0:
                     func(self)
                     self.state_epoch += 1
             if timed:
                 prof["operations"] += clock() - t1
-            if static is not None:
-                if vmax2 < tol2 and k + 1 >= static[2] and self.time >= static[3]:
-                    below += 1
-                    if below >= static[1]:
-                        return k + 1
-                else:
-                    below = 0
+            if static is not None and below >= static[1]:
+                return k + 1
         return steps
 
-    def _advance_fused(self, fused, steps: int, static) -> int:
+    def _advance_fused(self, fused, steps: int, static, k0: int = 0, below: int = 0) -> int:
         """:meth:`_advance` through one compiled loop (see :mod:`dem.fused`), returning to
         Python only when an operation is due, the run ends or it goes unstable."""
         k = 0
-        below = 0
         ops = self.operations
         while k < steps:
             n = steps_to_next_operation(ops, self.step_count, steps - k)
-            taken, vmax2, bad, below, done = fused.run(n, k, static, below)
+            taken, vmax2, bad, below, done = fused.run(n, k0 + k, static, below)
+            if static is not None:
+                self.static_progress = (self.static_progress[0], int(below))
             k += taken
             self.step_count += taken
             self.time = self._clock()

@@ -12,7 +12,9 @@ import warnings
 
 import numpy as np
 import pytest
+import tomllib
 from _faults import (
+    SCENES,
     assert_same_arrays,
     dem_env,
     short_scene,
@@ -238,3 +240,31 @@ def test_a_recording_cut_short_is_read_up_to_its_last_whole_chunk(tmp_path):
         cut.write_bytes(data[: int(fraction * len(data))])
         seen.add(last_whole_frame(cut))
     assert seen <= frames and len(seen) > 1
+
+
+@pytest.mark.parametrize("name", ["cantilever", "ring"])
+def test_runs_until_static_resume_to_the_same_end(tmp_path, name):
+    """A run until static, stopped 7 steps before its end (inside its final count of slow
+    steps) and resumed, stops at the same step as the run never stopped, with the same
+    state and CSV; before, the count started again after a resume (and a finished run
+    resumed ran on)."""
+    def doc():
+        d = short_scene(name, 1, 20_000, csv_every=1000)
+        d["run"] = tomllib.loads((SCENES / f"{name}.toml").read_text())["run"]
+        return d
+
+    ref = run_scene(load_scene(doc()), tmp_path / "ref")
+    cut = ref.steps - 7  # inside the final count of slow steps
+    scene = load_scene(doc())
+    scene.sim.add_operation(lambda s: (_ for _ in ()).throw(Interrupt)
+                            if s.step_count == cut else None)
+    out = tmp_path / "cut"
+    with pytest.raises(Interrupt):
+        run_scene(scene, out)
+    res = run_scene(load_scene(doc()), out, resume=True)  # from the checkpoint at the cut
+    assert res.resumed_from == cut and res.steps == ref.steps
+    assert_same_arrays(snapshot_arrays(tmp_path / "ref" / "final.npz"),
+                       snapshot_arrays(out / "final.npz"))
+    assert (tmp_path / "ref" / "series.csv").read_bytes() == (out / "series.csv").read_bytes()
+    again = run_scene(load_scene(doc()), out, resume=True)  # resuming a finished run
+    assert again.steps == ref.steps

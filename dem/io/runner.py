@@ -96,7 +96,8 @@ def run_scene(scene: Scene | str | os.PathLike, out: str | os.PathLike, *,
     t0 = _time.perf_counter()
     try:
         if "static" in scene.run:
-            sim.run_until_static(scene.run["tol"], max_steps=scene.run["max_steps"])
+            if resumed is None or sim.static_progress is not None:  # else it had ended
+                sim.run_until_static(scene.run["tol"], max_steps=scene.run["max_steps"])
         elif total is not None and total > sim.step_count:
             sim.run(total - sim.step_count)
         for rec in recorders:  # the final state, when the last step is off a schedule

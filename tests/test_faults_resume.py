@@ -268,3 +268,30 @@ def test_runs_until_static_resume_to_the_same_end(tmp_path, name):
     assert (tmp_path / "ref" / "series.csv").read_bytes() == (out / "series.csv").read_bytes()
     again = run_scene(load_scene(doc()), out, resume=True)  # resuming a finished run
     assert again.steps == ref.steps
+
+
+def test_user_laws_from_a_module_resume_bit_identically(tmp_path):
+    """A bond law and a contact law written outside dem (examples/user_*_law.py, imported
+    as modules) come back from a snapshot alone and continue bit for bit."""
+    from _examples import load_example
+
+    bond_mod = load_example("user_bond_law")
+    contact_mod = load_example("user_contact_law")
+
+    def build():
+        sim, _ = bond_mod.hanging_chain(n=6)
+        sim.state.vel[:, 0] = 0.01 * np.arange(6)  # set it swinging
+        sim.add_contact_law(contact_mod.LinearSpringDashpot(1e5, 0.5, mu=0.3))
+        return sim
+
+    ref = build()
+    ref.run(3000)
+    snap = save_snapshot(ref, tmp_path / "mid.npz")
+    ref.run(3000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        alone = load_simulation(snap)
+    assert type(alone.bond_laws[0]) is bond_mod.AxialSpring
+    assert type(alone.contact_laws[0]) is contact_mod.LinearSpringDashpot
+    alone.run(3000)
+    assert_same_arrays(sim_arrays(ref, tmp_path / "a.npz"), sim_arrays(alone, tmp_path / "b.npz"))

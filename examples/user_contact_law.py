@@ -25,6 +25,7 @@ import numpy as np
 
 import dem
 from dem.contacts import NonBondedLaw
+from dem.registry import register
 from dem.walls import MeshWall
 
 
@@ -51,6 +52,7 @@ def linear_spring_dashpot(params, row, hist, c, overlap, n, vn, vt, wi, wj, ri, 
     return fn, (ftx, fty, ftz), zero, zero
 
 
+@register("contact", "linear_spring_dashpot")
 class LinearSpringDashpot(NonBondedLaw):
     """One material: normal stiffness ``kn`` (N/m), restitution ``e``, ``kt`` = 2/7 kn,
     friction ``mu``."""

@@ -78,3 +78,31 @@ def test_dem_run_plugin_registers_a_user_law(tmp_path):
                        text=True, timeout=600)
     assert p.returncode == 0, p.stderr
     assert "bonds: my_parallel_bond (4)" in p.stdout
+
+
+def test_scene_contacts_name_a_plugin_contact_law(tmp_path):
+    """``[contacts] law = "linear_spring_dashpot"`` from examples/user_contact_law.py
+    (registered when --plugin imports it) builds the contact stage from its parameters."""
+    path = tmp_path / "pair.toml"
+    path.write_text("""
+title = "two spheres, a user contact law"
+[simulation]
+dt = 2e-7
+[particles]
+radius = 0.01
+density = 2500
+[particles.points]
+positions = [[0.0, 0.0, 0.0], [0.0199, 0.0, 0.0]]
+[contacts]
+law = "linear_spring_dashpot"
+kn = 1e5
+restitution = 0.8
+mu = 0.0
+[run]
+steps = 10
+""")
+    cmd = [sys.executable, "-m", "dem.cli", "run", "--plugin",
+           str(ROOT / "examples" / "user_contact_law.py"), str(path), "--check"]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr
+    assert "contacts: linear_spring_dashpot" in p.stdout

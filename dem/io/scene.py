@@ -23,7 +23,9 @@ A scene has these tables (lengths m, forces N, times s, stresses Pa)::
     E = 200e9
     nu = 0.3
 
-    [contacts]                          # Hertz-Mindlin contacts (particles, walls)
+    [contacts]                          # Hertz-Mindlin contacts (particles, walls); or
+                                        # law = "<registered>" / "module:Class" with its
+                                        # constructor's parameters as keys
     E = 1e8                             # or [[contacts.materials]] name, E, nu and
     nu = 0.3                            # [[contacts.interactions]] between = [a, b]
     restitution = 0.5
@@ -569,7 +571,8 @@ def _material_ids(t: _Table, names: list[str]):
 
 
 def _contacts(sim, doc: dict, root: Path) -> dict:
-    """``[contacts]`` (a Hertz-Mindlin law) and its ``[[walls]]``; returns the walls by name."""
+    """``[contacts]`` (a Hertz-Mindlin law, or a registered contact law) and its
+    ``[[walls]]``; returns the walls by name."""
     data = doc.get("contacts")
     wall_tables = _tables(doc, "walls")
     if data is None:
@@ -577,6 +580,9 @@ def _contacts(sim, doc: dict, root: Path) -> dict:
             raise InputError("[[walls]] need a [contacts] table: the law through which the "
                              "particles touch them (law = \"hertz_mindlin\", E, nu, ...)")
         return {}
+    law_name = data.get("law", "hertz_mindlin") if isinstance(data, dict) else None
+    if law_name not in CONTACT_LAWS:
+        return _plugin_contacts(sim, data, law_name, wall_tables, root)
     t = _Table(data, "contacts", _CONTACTS)
     t.choice("law", CONTACT_LAWS, "hertz_mindlin")
     from ..contacts import HertzMindlin
@@ -633,6 +639,31 @@ def _contacts(sim, doc: dict, root: Path) -> dict:
     walls: dict[str, Any] = {}
     for k, wt in enumerate(wall_tables):
         wall = _wall(wt, k, root, names, nmat)
+        if wall.name in walls:
+            raise InputError(f"walls #{k + 1}.name = {wall.name!r} is used twice")
+        walls[wall.name] = wall
+        law.add_wall(wall)
+    sim.add_contact_law(law)
+    return walls
+
+
+def _plugin_contacts(sim, data: dict, law_name, wall_tables, root: Path) -> dict:
+    """``[contacts] law = "<registered name>"`` or ``"module:Class"``: any contact law
+    registered with :mod:`dem.registry`, its constructor's parameters as keys, walls added
+    as for Hertz-Mindlin (one material: walls take material 0)."""
+    import inspect
+
+    from ..registry import lookup
+
+    cls = lookup("contact", law_name, "contacts.law")
+    params = [n for n, p in inspect.signature(cls.__init__).parameters.items()
+              if n not in ("self", "walls") and p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)]
+    t = _Table(data, "contacts", ("law",) + tuple(params))
+    kw = {p: _toml_value(t.raw(p)) for p in params if t.has(p)}
+    law = _wrap(f"[contacts] ({law_name})", cls, **kw)
+    walls: dict[str, Any] = {}
+    for k, wt in enumerate(wall_tables):
+        wall = _wall(wt, k, root, [], law.n_materials)
         if wall.name in walls:
             raise InputError(f"walls #{k + 1}.name = {wall.name!r} is used twice")
         walls[wall.name] = wall

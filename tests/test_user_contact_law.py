@@ -17,8 +17,11 @@ def test_user_law_matches_linear_theory(mod, e):
     et, tt = mod.theory(e, 1e5, meff)
     assert eo == pytest.approx(et, rel=2e-3)
     assert tc == pytest.approx(tt, rel=5e-3)
-    # it ran compiled: numba holds a native specialisation of the user's kernel
-    assert mod.linear_spring_dashpot.signatures
+    # it ran compiled: the contact loops around the user's kernel hold a native
+    # specialisation (compiled now or loaded from the disk cache)
+    from dem.contacts.contact_engine import loops_for
+
+    assert loops_for(mod.linear_spring_dashpot)["pp"][0].signatures
 
 
 def test_user_law_is_not_part_of_dem(mod):

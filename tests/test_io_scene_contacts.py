@@ -251,7 +251,7 @@ def test_unknown_keys_in_contacts_and_walls_are_named():
     ("contacts", "skin", 0.0, "contacts.skin = 0 is outside the allowed range (0, inf)"),
     ("contacts", "rolling_model", "spring",
      "contacts.rolling_model = 'spring' is not one of ('constant', 'epsd')"),
-    ("contacts", "law", "hertz", "contacts.law = 'hertz' is not one of ('hertz_mindlin',)"),
+    ("contacts", "law", "hertz", "contacts.law = 'hertz' is not a registered contact (hertz_mindlin"),
     ("walls", "normal", [0, 0, 0],
      "walls #1.normal = [0.0, 0.0, 0.0] must be a non-zero vector"),
     ("walls", "velocity", [0, 0], "walls #1 (plane).velocity = [0, 0] must be a list of 3"),

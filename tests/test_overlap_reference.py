@@ -115,6 +115,8 @@ def _cluster(force_rebuild: bool):
     bond = create_bonds(sim, TimoshenkoBond(E=35e9, nu=0.2, strength=(1e12, 1e12, 1e12)),
                         1.0)
     bond.intact[:] = False  # every bond gone: the contacts take over at once
+    bond.mode[:] = 2  # booked as a law books its breaks (BondedLaw.compute's contract)
+    bond.break_step[:] = sim.step_count
     sim.on_bonds_broken(bond, bond.n_bonds)
     if force_rebuild:
         def rebuild(s):

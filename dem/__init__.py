@@ -30,9 +30,10 @@ from .vector_width import prefer_wide_vectors  # noqa: E402
 
 prefer_wide_vectors()  # before numba compiles anything: see dem.vector_width
 
-from .contacts import BondedLaw, TimoshenkoBond  # noqa: E402
+from .contacts import BondedLaw, ParallelBond, TimoshenkoBond  # noqa: E402
 from .errors import DemError, InputError, InstabilityError, NotStaticError, SingularStructureError  # noqa: E402
 from .pipeline import Stage  # noqa: E402
+from .registry import register  # noqa: E402
 from .simulation import Simulation  # noqa: E402
 from .state import ParticleState  # noqa: E402
 
@@ -44,9 +45,11 @@ __all__ = [
     "InputError",
     "InstabilityError",
     "NotStaticError",
+    "ParallelBond",
     "ParticleState",
     "Simulation",
     "SingularStructureError",
     "Stage",
     "TimoshenkoBond",
+    "register",
 ]

@@ -213,3 +213,17 @@ def test_guard_off_is_documented_and_works():
     assert sim.step_count == 200 and sim.kinetic_energy() > 10.0  # the energy from nothing
     with pytest.raises(dem.InputError, match="stability_guard"):
         dem.Simulation(st, stability_guard=-1.0)
+
+
+@pytest.mark.parametrize("how", ["random", "truncated"])
+def test_damaged_specimen_file(tmp_path, capsys, how):
+    from dem.packing import CollectiveRearrangement, CylinderMould
+
+    spec = tmp_path / "spec.npz"
+    CollectiveRearrangement(r_min=2e-3, r_max=3e-3).pack(CylinderMould(0.02, 0.02),
+                                                         seed=1).save(spec)
+    data = spec.read_bytes()
+    spec.write_bytes(np.random.default_rng(3).bytes(len(data)) if how == "random"
+                     else data[: len(data) // 3])
+    particles = '[particles.packing]\nspecimen = "spec.npz"'
+    one_line(*cli(capsys, "run", scene_file(tmp_path, particles)), "spec.npz")

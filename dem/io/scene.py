@@ -470,20 +470,21 @@ def _read_particles(path: Path, where: str):
     if not path.exists():
         raise InputError(f"{where}.path: {path} does not exist")
     if path.suffix == ".npz":
-        z = _read_file(f"{where}.path", path, lambda: dict(np.load(path, allow_pickle=False)))
+        z = _read_file(f"{where}.path", path, "particle file (.npz)",
+                       lambda: dict(np.load(path, allow_pickle=False)))
         if not {"positions", "radii"} <= set(z):
             raise InputError(f"{path.name} must hold arrays 'positions' and 'radii'; has "
                              f"{sorted(z)}")
         return (np.asarray(z["positions"], float), np.asarray(z["radii"], float),
                 z.get("density"), z.get("material"))
-    head = _read_file(f"{where}.path", path, lambda: [
+    head = _read_file(f"{where}.path", path, "particle CSV", lambda: [
         h.strip() for h in path.read_text(encoding="utf-8").split("\n", 1)[0].split(",")])
     missing = [c for c in ("x", "y", "z") if c not in head]
     if missing:
         raise InputError(f"{path.name}: the header must name columns x, y, z (and radius, "
                          f"density, material if given); missing {missing}")
-    data = _read_file(f"{where}.path", path, np.loadtxt, path, delimiter=",", skiprows=1,
-                      ndmin=2)
+    data = _read_file(f"{where}.path", path, "particle CSV of numbers", np.loadtxt, path,
+                      delimiter=",", skiprows=1, ndmin=2)
     if data.shape[1] != len(head):
         raise InputError(f"{where}.path: {path.name} has {data.shape[1]} columns and a header "
                          f"of {len(head)} names")
@@ -510,7 +511,8 @@ def _packing(sub, where: str, seed: int, root: Path):
         spec = root / pt.string("specimen")
         if not spec.exists():
             raise InputError(f"{where}.specimen: {spec} does not exist")
-        packing = _read_file(f"{where}.specimen", spec, load_specimen, spec)
+        packing = _read_file(f"{where}.specimen", spec, "saved specimen (.npz)",
+                             load_specimen, spec)
         return np.asarray(packing.positions, float), np.asarray(packing.radii, float)
     packer = pt.choice("packer", ("collective_rearrangement",), "collective_rearrangement")
     del packer
@@ -735,15 +737,16 @@ def _check_mesh_file(where: str, path: Path) -> None:
     """A mesh file trimesh reads as triangles, or one line naming the file."""
     import trimesh
 
-    mesh = _read_file(where, path, trimesh.load, path, force="mesh")
+    mesh = _read_file(where, path, "mesh (STL, OBJ, PLY...)", trimesh.load, path,
+                      force="mesh")
     if len(getattr(mesh, "faces", ())) == 0:
         raise InputError(f"{where}: {path} holds no triangles: it is not a mesh file "
                          "(STL, OBJ, PLY...) or it is empty or damaged")
 
 
-def _read_file(where: str, path: Path, fn: Callable, *args, **kw):
-    """Call a reader of the file ``path``; any failure to read or parse it becomes one
-    line naming the file and the problem."""
+def _read_file(where: str, path: Path, kind: str, fn: Callable, *args, **kw):
+    """Call a reader of the file ``path`` (a ``kind`` of file); any failure to read or
+    parse it becomes one line naming the file, what it should be and the problem."""
     if path.is_dir():
         raise InputError(f"{where}: {path} is a folder, not a file")
     try:
@@ -753,8 +756,11 @@ def _read_file(where: str, path: Path, fn: Callable, *args, **kw):
     except OSError as exc:
         raise InputError(f"{where}: {path} cannot be read: [Errno {exc.errno}] "
                          f"{exc.strerror or exc}") from None
+    except ImportError:  # a reader's optional format detector: not this format
+        raise InputError(f"{where}: {path} is not a readable {kind}: its format was not "
+                         "recognised") from None
     except Exception as exc:  # noqa: BLE001 - a damaged or foreign file, named
-        raise InputError(f"{where}: {path} cannot be read as this kind of file "
+        raise InputError(f"{where}: {path} is not a readable {kind} "
                          f"({type(exc).__name__}: {exc})") from None
 
 
@@ -811,8 +817,9 @@ def _bonds(sim, data, k: int, structure_bonds: dict, seed: int, root: Path) -> N
         p = root / t.string("pairs_file")
         if not p.exists():
             raise InputError(f"{where}.pairs_file: {p} does not exist")
-        arr = _read_file(f"{where}.pairs_file", p, lambda: np.loadtxt(
-            p, delimiter=",", ndmin=2, comments="#", skiprows=_has_header(p)))
+        arr = _read_file(f"{where}.pairs_file", p, "CSV of particle index pairs",
+                         lambda: np.loadtxt(p, delimiter=",", ndmin=2, comments="#",
+                                            skiprows=_has_header(p)))
         if arr.ndim != 2 or arr.shape[1] < 2 or np.any(np.mod(arr[:, :2], 1) != 0):
             raise InputError(f"{where}.pairs_file: {p.name} must hold rows 'i, j' of whole "
                              f"particle indices; got shape {arr.shape}")

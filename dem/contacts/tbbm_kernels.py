@@ -57,10 +57,9 @@ def bond_stresses(nax, vy, vz, tor, may, maz, mby, mbz, A, I, J, rb, tau_factor)
 
 
 @nb.njit(cache=True, inline="always")
-def failure_mode(f, A, I, J, rb, tau_factor, sc, st, ss):
-    """0 if the bond holds, else 1 compression, 2 tension, 3 shear (largest ratio wins)."""
-    s_t, s_c, tau = bond_stresses(f[6], f[1], f[2], f[3], f[4], f[5], f[10], f[11], A, I, J,
-                                   rb, tau_factor)
+def worst_mode(s_t, s_c, tau, sc, st, ss):
+    """0 if the stresses (Pa) are within the strengths, else 1 compression, 2 tension, 3
+    shear: the largest ratio wins."""
     mode = 0
     worst = 0.0
     if s_c > sc:
@@ -70,6 +69,14 @@ def failure_mode(f, A, I, J, rb, tau_factor, sc, st, ss):
     if tau > ss and tau / ss > worst:
         mode = 3
     return mode
+
+
+@nb.njit(cache=True, inline="always")
+def failure_mode(f, A, I, J, rb, tau_factor, sc, st, ss):
+    """0 if the bond holds, else 1 compression, 2 tension, 3 shear (largest ratio wins)."""
+    s_t, s_c, tau = bond_stresses(f[6], f[1], f[2], f[3], f[4], f[5], f[10], f[11], A, I, J,
+                                   rb, tau_factor)
+    return worst_mode(s_t, s_c, tau, sc, st, ss)
 
 
 @nb.njit(cache=True, inline="always")
@@ -687,14 +694,7 @@ def tbbm_kernel(p, h, l, l0, ai, aj, du, dth, tha, thb, dt):
     nax, vy, vz, tor, may, maz, mby, mbz = f
     s_t, s_c, tau = bond_stresses(nax, vy, vz, tor, may, maz, mby, mbz, p[4], p[5], p[6], p[7],
                                   p[11])
-    mode = 0
-    worst = 0.0
-    if s_c > sc:
-        mode, worst = 1, s_c / sc
-    if s_t > st and s_t / st > worst:
-        mode, worst = 2, s_t / st
-    if tau > ss and tau / ss > worst:
-        mode = 3
+    mode = worst_mode(s_t, s_c, tau, sc, st, ss)
     ratio = max(s_c / sc, max(s_t / st, tau / ss))
     # on B: force (-N, V_y, V_z) and, at its centre, moment (T, -M_by, -M_bz); about the
     # contact point (aj behind B's centre along the chord) that moment gains aj e1 x F

@@ -280,3 +280,28 @@ def test_direct_accumulation_equals_rows_and_gather(threads):
         assert np.allclose(t0, t1, rtol=0, atol=1e-12 * np.abs(t0).max())
     finally:
         numba.set_num_threads(old)
+
+
+def test_recorders_read_the_parallel_bond(tmp_path):
+    """Fields and recorders read any law through its declared stresses and strengths:
+    the utilisation of the parallel bond is its largest stress over strength, and a rerun
+    recording of a breaking parallel-bond chain holds the bonds and their cracks."""
+    from dem.io import RerunRecorder
+    from dem.io.fields import bond_utilisation
+    from rerun.chunk import RrdReader
+
+    sim, law = chain(tensile_strength=2e6, shear_strength=2e6)
+    sim.damping = 0.05
+    sim.add_load(8, force=(0.0, 4e4, 0.0), ramp_time=4e-3)
+    rec = sim.add_recorder(RerunRecorder(tmp_path / "pb.rrd", every=500, colour_by="damage",
+                                         bonds="utilisation"))
+    sim.run(4000)
+    rec.close()
+    assert (~law.intact).any()
+    u = bond_utilisation(law)
+    s = law.stresses()
+    expect = np.max(s / law.strength, axis=1)
+    np.testing.assert_allclose(u, expect, rtol=1e-12)
+    entities = {ch.entity_path for ch in RrdReader(tmp_path / "pb.rrd").stream()}
+    assert "/world/bonds" in entities
+    assert any(e.startswith("/world/cracks/") for e in entities)

@@ -286,9 +286,10 @@ def test_recorders_read_the_parallel_bond(tmp_path):
     """Fields and recorders read any law through its declared stresses and strengths:
     the utilisation of the parallel bond is its largest stress over strength, and a rerun
     recording of a breaking parallel-bond chain holds the bonds and their cracks."""
+    from rerun.chunk import RrdReader
+
     from dem.io import RerunRecorder
     from dem.io.fields import bond_utilisation
-    from rerun.chunk import RrdReader
 
     sim, law = chain(tensile_strength=2e6, shear_strength=2e6)
     sim.damping = 0.05

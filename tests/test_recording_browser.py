@@ -12,6 +12,7 @@ from __future__ import annotations
 import http.server
 import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -100,7 +101,8 @@ def test_web_viewer_renders_the_specimen_and_the_plots(tmp_path):
     # started without a file: the page fetches the recording from the file server
     viewer = subprocess.Popen([str(rerun), "--serve-web", "--bind", "127.0.0.1",
                                "--web-viewer-port", str(web), "--port", str(grpc)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True)  # its own group: the wrapper's child too
     blocked: list[str] = []
     finished: list[str] = []
     shots = Path(os.environ.get("DEM_SCREENSHOTS", tmp_path))
@@ -137,7 +139,12 @@ def test_web_viewer_renders_the_specimen_and_the_plots(tmp_path):
                     break
             browser.close()
     finally:
-        viewer.terminate()
+        # ``rerun`` is a wrapper that starts the viewer binary: end the whole group, or the
+        # binary outlives the test
+        try:
+            os.killpg(viewer.pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
         viewer.wait(timeout=30)
         files.shutdown()
     assert finished, f"the viewer never finished loading the recording ({shot})"

@@ -106,6 +106,14 @@ def compare_bond_models(specimen, models=("tbbm", "edem", "parallel_bond"), *,
     return cmp
 
 
+def plate_travel(res: CompressionResult) -> np.ndarray:
+    """The plates' approach over the initial gap: the axial strain by plate travel, which
+    grows monotonically (the measured strain includes the plate overlaps and can run
+    back near the peak)."""
+    gap = res.series["z_top"] - res.series["z_bottom"]
+    return 1.0 - gap / gap[0]
+
+
 def write_comparison(cmp: BondModelComparison, out: Path) -> dict[str, Path]:
     """The table (CSV) and the two overlaid plots of ``cmp`` in ``out``."""
     import matplotlib
@@ -120,10 +128,12 @@ def write_comparison(cmp: BondModelComparison, out: Path) -> dict[str, Path]:
         w.writeheader()
         for r in cmp.rows:
             w.writerow(r)
+    travel_label = ("plate travel / initial height (10$^{-3}$; monotonic, unlike the "
+                    "measured strain)")
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for m, res in cmp.results.items():
-        ax.plot(1e3 * res.strain, res.stress / 1e6, label=m)
-    ax.set_xlabel("axial strain (10$^{-3}$)")
+        ax.plot(1e3 * plate_travel(res), res.stress / 1e6, label=m)
+    ax.set_xlabel(travel_label)
     ax.set_ylabel("axial stress (MPa)")
     ax.set_title("Uniaxial compression: one packing and strength draw, each bond model")
     ax.legend(loc="best", frameon=True)
@@ -140,8 +150,8 @@ def write_comparison(cmp: BondModelComparison, out: Path) -> dict[str, Path]:
         for mode, ls in styles.items():
             y = 100.0 * res.series[f"broken_{mode}"] / n0
             if np.any(y > 0):
-                ax.plot(1e3 * res.strain, y, ls, color=colour, label=f"{m}: {mode}")
-    ax.set_xlabel("axial strain (10$^{-3}$)")
+                ax.plot(1e3 * plate_travel(res), y, ls, color=colour, label=f"{m}: {mode}")
+    ax.set_xlabel(travel_label)
     ax.set_ylabel("broken bonds (% of bonds at the start)")
     ax.set_title("Broken bonds by failure mode")
     ax.legend(loc="upper left", frameon=True, fontsize=8)

@@ -662,6 +662,7 @@ def bench_bond_laws(quick: bool) -> dict:
     spec = importlib.util.spec_from_file_location(
         "user_parallel_bond", HERE.parent / "examples" / "user_parallel_bond.py")
     ex = importlib.util.module_from_spec(spec)
+    sys.modules["user_parallel_bond"] = ex  # importable by name, as a user's module is
     spec.loader.exec_module(ex)
     kn, ks, R = 2.0e13, 8.0e12, 0.05
     laws = {"TBBM": lambda: dem.TimoshenkoBond(E=kn * 0.1, nu=0.25, radius=R),
@@ -679,7 +680,6 @@ def bench_bond_laws(quick: bool) -> dict:
     mat = BondedMaterial.reference(dt=2e-7)
     nsteps = 200 if quick else 1000
     for model in ("tbbm", "parallel_bond", "user_parallel_bond:MyParallelBond"):
-        sys.modules.setdefault("user_parallel_bond", ex)
         test = CompressionTest(specimen, mat.with_(bond_model=model))
         test.sim.run(50)  # compile and settle
         w, c = best(lambda t=test: t.sim.run(nsteps), 3)
@@ -691,7 +691,8 @@ def bench_bond_laws(quick: bool) -> dict:
         for r in rows:
             if r["scene"] == scene:
                 r["cost_vs_tbbm"] = r["us_per_step_cpu"] / base["us_per_step_cpu"]
-    return {"rows": rows, "note": "CPU time per step, best of 3; equal dt per scene"}
+    return {"rows": rows, "threads": numba.get_num_threads(),
+            "note": "CPU time per step, best of 3; equal dt per scene"}
 
 
 SECTIONS = {"kernel": bench_kernel, "vector_width": bench_vector_width,

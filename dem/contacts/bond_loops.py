@@ -37,9 +37,9 @@ from dem.quaternion import cross, qconj, qmul
 kernel = None  # replaced by the law's bond kernel in each compiled copy
 NPAR = 0  # parameters per bond (the width of params), bound in each compiled copy
 NHIST = 0  # history floats per bond, bound in each compiled copy
-# the serial variants of bond_chunk and bond_loop, bound in each compiled copy
+# the serial variants of scratch and bond_chunk, bound in each compiled copy
+scratch_serial = None
 bond_chunk_serial = None
-bond_loop_serial = None
 CHUNK = 512  # bonds per parallel work item
 BLOCK = 32  # bonds per block of scratch rows
 ROWS_IN = 31  # scratch rows of particle and bond data (see bond_chunk)
@@ -84,7 +84,13 @@ def _loads(t, s, rot, l, tha, thb, dt, rp, rh, ro):
     t[ro + 13, s] = r
 
 
-def bond_chunk(s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
+def scratch():
+    """The block scratch of :func:`bond_chunk` (rows of particle and bond data,
+    parameters, history and results, ``BLOCK`` bonds wide)."""
+    return np.empty((ROWS_IN + NPAR + NHIST + 14, BLOCK))
+
+
+def bond_chunk(t, s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
                hist, dt, rotations, breakable, intact, modes, break_step, ratio, step, out,
                direct, q0, q1, force, torque, dpid, dbuf, slot):
     """Bonds ``live[s0:s1]``: their loads into ``out`` and, where ``direct``, onto
@@ -103,7 +109,6 @@ def bond_chunk(s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb
     rp = ROWS_IN  # parameter rows, then history rows, then the results
     rh = rp + npar
     ro = rh + nh
-    t = np.empty((ro + 14, BLOCK))
     nbroken = 0
     for b0 in range(s0, s1, BLOCK):
         m = min(BLOCK, s1 - b0)
@@ -184,9 +189,9 @@ def bond_loop(live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
     nbroken = 0
     none = np.zeros((0, 3))
     for ch in nb.prange(nchunk):
-        nbroken += bond_chunk_serial(ch * CHUNK, min(nb_, (ch + 1) * CHUNK), live, bi, bj,
-                                     pos, vel, omega, quat, radius, L0, qea, qeb, params,
-                                     hist, dt, rotations, breakable, intact, modes,
+        nbroken += bond_chunk_serial(scratch_serial(), ch * CHUNK, min(nb_, (ch + 1) * CHUNK),
+                                     live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb,
+                                     params, hist, dt, rotations, breakable, intact, modes,
                                      break_step, ratio, step, out, False, 0, 0, none, none,
                                      np.zeros(0, np.int64), np.zeros((0, 6)), 0)[0]
     return nbroken
@@ -202,11 +207,11 @@ def bond_add(pstart, pbound, plive, bi, bj, pos, vel, omega, quat, radius, L0, q
     nparts = pbound.shape[0] - 1
     nbroken = 0
     for p in nb.prange(nparts):
-        n, slot = bond_chunk_serial(pstart[p], pstart[p + 1], plive, bi, bj, pos, vel, omega,
-                                    quat, radius, L0, qea, qeb, params, hist, dt, rotations,
-                                    breakable, intact, modes, break_step, ratio, step, out,
-                                    True, pbound[p], pbound[p + 1], force, torque, dpid, dbuf,
-                                    dstart[p])
+        n, slot = bond_chunk_serial(scratch_serial(), pstart[p], pstart[p + 1], plive, bi, bj,
+                                    pos, vel, omega, quat, radius, L0, qea, qeb, params, hist,
+                                    dt, rotations, breakable, intact, modes, break_step, ratio,
+                                    step, out, True, pbound[p], pbound[p + 1], force, torque,
+                                    dpid, dbuf, dstart[p])
         ndef[p] = slot - dstart[p]
         nbroken += n
     for p in range(nparts):
@@ -222,14 +227,19 @@ def fused_loop(nsteps, step0, k0, dt, iota, pos, vel, omega, quat, force, torque
                radius, fixed, prescribed, mass, bond, out, ptr, ent, lid, lf, lm, lramp, g,
                has_g, static, tol2, confirm, min_steps, settle, below):
     live, bi, bj, L0, qea, qeb, params, hist, rotations, intact, modes, break_step, ratio = bond
+    rows = scratch_serial()  # once for the whole chunk of steps
+    none = np.zeros((0, 3))
+    nopid = np.zeros(0, np.int64)
+    nobuf = np.zeros((0, 6))
     vmax2 = 0.0
     for s in range(nsteps):
         step = step0 + s
         t = step * dt
         force[:, :] = 0.0
         torque[:, :] = 0.0
-        bond_loop_serial(live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
-                         hist, dt, rotations, False, intact, modes, break_step, ratio, step, out)
+        bond_chunk_serial(rows, 0, live.shape[0], live, bi, bj, pos, vel, omega, quat, radius, L0,
+                          qea, qeb, params, hist, dt, rotations, False, intact, modes,
+                          break_step, ratio, step, out, False, 0, 0, none, none, nopid, nobuf, 0)
         gather_serial(ptr, ent, out, force, torque)
         for r in range(lid.shape[0]):
             fac = min(1.0, t / lramp[r]) if lramp[r] > 0.0 else 1.0

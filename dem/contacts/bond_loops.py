@@ -37,8 +37,7 @@ from dem.quaternion import cross, qconj, qmul
 kernel = None  # replaced by the law's bond kernel in each compiled copy
 NPAR = 0  # parameters per bond (the width of params), bound in each compiled copy
 NHIST = 0  # history floats per bond, bound in each compiled copy
-# the serial variants of scratch and bond_chunk, bound in each compiled copy
-scratch_serial = None
+# the serial variant of bond_chunk, bound in each compiled copy
 bond_chunk_serial = None
 CHUNK = 512  # bonds per parallel work item
 BLOCK = 32  # bonds per block of scratch rows
@@ -84,15 +83,10 @@ def _loads(t, s, rot, l, tha, thb, dt, rp, rh, ro):
     t[ro + 13, s] = r
 
 
-def scratch():
-    """The block scratch of :func:`bond_chunk` (rows of particle and bond data,
-    parameters, history and results, ``BLOCK`` bonds wide)."""
-    return np.empty((ROWS_IN + NPAR + NHIST + 14, BLOCK))
-
-
-def bond_chunk(t, s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
-               hist, dt, rotations, breakable, intact, modes, break_step, ratio, step, out,
-               direct, q0, q1, force, torque, dpid, dbuf, slot):
+@nb.njit(inline="always")
+def _rows(t, s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params, hist,
+          dt, rotations, breakable, intact, modes, break_step, ratio, step, out, direct, own,
+          acc, slot):
     """Bonds ``live[s0:s1]``: their loads into ``out`` and, where ``direct``, onto
     ``force`` and ``torque`` of the particles ``q0 <= p < q1`` (the ends on other particles
     deferred to ``dpid``/``dbuf`` from ``slot``); returns ``(broken, next free slot)``.
@@ -104,6 +98,8 @@ def bond_chunk(t, s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, 
     and the scatter of loads, history and breakage. The ``prange`` loop hands out chunks to
     this function, where the kernel is inlined (numba's parallel array analysis rejects the
     frame arithmetic inside a ``prange`` body)."""
+    q0, q1 = own
+    force, torque, dpid, dbuf = acc
     npar = NPAR  # compile-time constants: the compiler sizes and unrolls with them
     nh = NHIST
     rp = ROWS_IN  # parameter rows, then history rows, then the results
@@ -182,6 +178,16 @@ def bond_chunk(t, s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, 
     return nbroken, slot
 
 
+def bond_chunk(s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
+               hist, dt, rotations, breakable, intact, modes, break_step, ratio, step, out,
+               direct, q0, q1, force, torque, dpid, dbuf, slot):
+    """:func:`_rows` on a scratch of its own (whose shape the compiler then knows)."""
+    t = np.empty((ROWS_IN + NPAR + NHIST + 14, BLOCK))
+    return _rows(t, s0, s1, live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
+                 hist, dt, rotations, breakable, intact, modes, break_step, ratio, step, out,
+                 direct, (q0, q1), (force, torque, dpid, dbuf), slot)
+
+
 def bond_loop(live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params, hist, dt,
               rotations, breakable, intact, modes, break_step, ratio, step, out):
     nb_ = live.shape[0]
@@ -189,7 +195,7 @@ def bond_loop(live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb, params,
     nbroken = 0
     none = np.zeros((0, 3))
     for ch in nb.prange(nchunk):
-        nbroken += bond_chunk_serial(scratch_serial(), ch * CHUNK, min(nb_, (ch + 1) * CHUNK),
+        nbroken += bond_chunk_serial(ch * CHUNK, min(nb_, (ch + 1) * CHUNK),
                                      live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb,
                                      params, hist, dt, rotations, breakable, intact, modes,
                                      break_step, ratio, step, out, False, 0, 0, none, none,
@@ -207,7 +213,7 @@ def bond_add(pstart, pbound, plive, bi, bj, pos, vel, omega, quat, radius, L0, q
     nparts = pbound.shape[0] - 1
     nbroken = 0
     for p in nb.prange(nparts):
-        n, slot = bond_chunk_serial(scratch_serial(), pstart[p], pstart[p + 1], plive, bi, bj,
+        n, slot = bond_chunk_serial(pstart[p], pstart[p + 1], plive, bi, bj,
                                     pos, vel, omega, quat, radius, L0, qea, qeb, params, hist,
                                     dt, rotations, breakable, intact, modes, break_step, ratio,
                                     step, out, True, pbound[p], pbound[p + 1], force, torque,
@@ -227,7 +233,7 @@ def fused_loop(nsteps, step0, k0, dt, iota, pos, vel, omega, quat, force, torque
                radius, fixed, prescribed, mass, bond, out, ptr, ent, lid, lf, lm, lramp, g,
                has_g, static, tol2, confirm, min_steps, settle, below):
     live, bi, bj, L0, qea, qeb, params, hist, rotations, intact, modes, break_step, ratio = bond
-    rows = scratch_serial()  # once for the whole chunk of steps
+    rows = np.empty((ROWS_IN + NPAR + NHIST + 14, BLOCK))  # once for the chunk of steps
     none = np.zeros((0, 3))
     nopid = np.zeros(0, np.int64)
     nobuf = np.zeros((0, 6))
@@ -237,9 +243,9 @@ def fused_loop(nsteps, step0, k0, dt, iota, pos, vel, omega, quat, force, torque
         t = step * dt
         force[:, :] = 0.0
         torque[:, :] = 0.0
-        bond_chunk_serial(rows, 0, live.shape[0], live, bi, bj, pos, vel, omega, quat, radius, L0,
-                          qea, qeb, params, hist, dt, rotations, False, intact, modes,
-                          break_step, ratio, step, out, False, 0, 0, none, none, nopid, nobuf, 0)
+        _rows(rows, 0, live.shape[0], live, bi, bj, pos, vel, omega, quat, radius, L0, qea, qeb,
+              params, hist, dt, rotations, False, intact, modes, break_step, ratio, step, out,
+              False, (0, 0), (none, none, nopid, nobuf), 0)
         gather_serial(ptr, ent, out, force, torque)
         for r in range(lid.shape[0]):
             fac = min(1.0, t / lramp[r]) if lramp[r] > 0.0 else 1.0

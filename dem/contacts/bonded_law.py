@@ -195,8 +195,7 @@ class BondedLaw:
         :meth:`kernel` (once per kernel and process, cached on disk)."""
         from ..kernel_templates import loops_for
 
-        return loops_for(bond_loops, ("scratch", "bond_chunk", "bond_loop", "bond_add",
-                                      "fused_loop"),
+        return loops_for(bond_loops, ("bond_chunk", "bond_loop", "bond_add", "fused_loop"),
                          {"kernel": self.kernel(), "NPAR": int(self.params.shape[1]),
                           "NHIST": int(self.hist.shape[1])})
 

@@ -678,14 +678,21 @@ def bench_bond_laws(quick: bool) -> dict:
                      "us_per_step_cpu": 1e6 * c / steps, "us_per_step_wall": 1e6 * w / steps})
     specimen = small_cylinder(seed=1, cache=default_cache())
     mat = BondedMaterial.reference(dt=2e-7)
-    nsteps = 200 if quick else 1000
-    for model in ("tbbm", "parallel_bond", "user_parallel_bond:MyParallelBond"):
-        test = CompressionTest(specimen, mat.with_(bond_model=model))
+    nsteps = 200 if quick else 500
+    models = ("tbbm", "parallel_bond", "user_parallel_bond:MyParallelBond")
+    tests = {m: CompressionTest(specimen, mat.with_(bond_model=m)) for m in models}
+    for test in tests.values():
         test.sim.run(50)  # compile and settle
-        w, c = best(lambda t=test: t.sim.run(nsteps), 3)
+    best_w = dict.fromkeys(models, np.inf)
+    best_c = dict.fromkeys(models, np.inf)
+    for _ in range(2 if quick else 4):  # the models alternated, best of each
+        for m, test in tests.items():
+            w, c = best(lambda t=test: t.sim.run(nsteps), 1)
+            best_w[m], best_c[m] = min(best_w[m], w), min(best_c[m], c)
+    for m, test in tests.items():
         rows.append({"scene": f"compression 50 x 100 mm ({test.sim.state.n} p.)",
-                     "law": model, "us_per_step_cpu": 1e6 * c / nsteps,
-                     "us_per_step_wall": 1e6 * w / nsteps})
+                     "law": m, "us_per_step_cpu": 1e6 * best_c[m] / nsteps,
+                     "us_per_step_wall": 1e6 * best_w[m] / nsteps})
     for scene in {r["scene"] for r in rows}:
         base = next(r for r in rows if r["scene"] == scene and r["law"] in ("TBBM", "tbbm"))
         for r in rows:

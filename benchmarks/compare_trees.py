@@ -61,6 +61,7 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--steps", type=int, default=200)
+    ap.add_argument("--scenes", default="lattice,compression")
     a = ap.parse_args(argv)
     new = HERE.parent
     from dem.lab.specimens import small_cylinder
@@ -68,7 +69,7 @@ def main(argv=None) -> int:
     specimen = str(Path(tempfile.mkdtemp()) / "specimen.npz")
     small_cylinder(seed=1).save(specimen)
     rows = []
-    for scene in ("lattice", "compression"):
+    for scene in a.scenes.split(","):
         for th in (int(t) for t in a.threads.split(",")):
             got: dict = {"old": [], "new": []}
             for _ in range(a.rounds):

@@ -51,6 +51,9 @@ from .bond_partition import BondParts
 #: outside the law and out of snapshots)
 _PARTS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
+#: each engine law's compiled loops (kept outside the law and out of snapshots)
+_LOOPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
 #: Failure modes recorded per bond (``mode`` array). 0 means intact.
 BOND_MODES = {0: "intact", 1: "compression", 2: "tension", 3: "shear", 4: "other"}
 
@@ -195,9 +198,13 @@ class BondedLaw:
         :meth:`kernel` (once per kernel and process, cached on disk)."""
         from ..kernel_templates import loops_for
 
-        return loops_for(bond_loops, ("bond_chunk", "bond_loop", "bond_add", "fused_loop"),
-                         {"kernel": self.kernel(), "NPAR": int(self.params.shape[1]),
-                          "NHIST": int(self.hist.shape[1])})
+        found = _LOOPS.get(self)  # looked up once per law, not every step
+        if found is None:
+            found = loops_for(bond_loops, ("bond_chunk", "bond_loop", "bond_add", "fused_loop"),
+                              {"kernel": self.kernel(), "NPAR": int(self.params.shape[1]),
+                               "NHIST": int(self.hist.shape[1])})
+            _LOOPS[self] = found
+        return found
 
     def compute(self, state, dt: float, step: int, time: float) -> int:
         """Fill ``self.out`` for the current configuration; return the bonds broken this

@@ -126,8 +126,6 @@ def profile(which: str, diameter: float, seed: int = 1) -> dict:
     if which == "now":
         rk._VARIANTS = {k: tuple(clocked(f, k) for f in v) for k, v in rk._VARIANTS.items()}
         rk.rows_halved = clocked(rk.rows_halved, "rows")
-        for name in ("push_off_walls", "worst_and_energy"):
-            setattr(now_mod, name, clocked(getattr(now_mod, name), name))
         packer = now_mod.CollectiveRearrangement(1.28e-3, 3.02e-3)
     else:
         for name in ("_relax", "_move", "_removal", "pair_list"):

@@ -25,6 +25,8 @@ compress   the compression scene on the 50 x 100 mm specimen: ms per step, peak 
 reference  the reference cylinder crushed to a strain of 0.0025: wall time, peak memory
 compress_accuracy  run time against error of the compression test (time step, formulation)
 packing    collective rearrangement now against before: 50, 100, 200 mm cylinders, statistics
+large      the 200 x 400 mm cylinder end to end (pack, bond, crush to 0.8 f_c after the
+           peak) beside the thesis-size one: wall time, memory, bulk properties
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ import numpy as np
 
 import dem
 from benchmarks.figures import write_figures
+from benchmarks.large import bench_large
 from benchmarks.packing import bench_packing
 from benchmarks.scenes import RADIUS, bonded_specimen, fcc_cylinder
 
@@ -719,7 +722,7 @@ SECTIONS = {"kernel": bench_kernel, "vector_width": bench_vector_width,
             "skip": bench_skip, "accuracy": bench_accuracy, "stability": bench_stability,
             "energy": bench_energy, "compress": bench_compress,
             "reference": bench_reference, "compress_accuracy": bench_compress_accuracy,
-            "packing": bench_packing}
+            "packing": bench_packing, "large": bench_large}
 
 
 # ----------------------------------------------------------------------------- report

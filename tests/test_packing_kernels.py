@@ -12,6 +12,8 @@ from dem.packing import rearrangement_kernels as rk
 from dem.packing.collective_rearrangement import REVISION
 
 R_MIN, R_MAX = 1.28e-3, 3.02e-3
+#: no particle near a wall: the wall arguments of the relaxation kernel
+NO_WALL = (np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 3)))
 
 
 def random_spheres(n: int, seed: int = 0, fill: float = 0.75):
@@ -52,7 +54,9 @@ def relax(pos, radius, kern, skin=0.6e-3, relaxation=0.8):
     rows = rk.NeighbourRows(skin)
     rows.build(pos, radius, kern)
     disp, rel, crowd = np.empty_like(pos), np.empty(len(pos)), np.empty(len(pos))
-    kern.relax(pos, radius, rows.nbr, rows.count, relaxation, disp, rel, crowd)
+    worst, energy = kern.relax(pos, radius, rows.nbr, rows.count, relaxation, *NO_WALL,
+                               disp, rel, crowd)
+    assert worst == rel.max() and energy == pytest.approx(np.sum(rel**2), rel=1e-12)
     return rows, disp, rel, crowd
 
 
@@ -138,9 +142,10 @@ def test_rows_stay_valid_until_the_two_largest_travels_reach_the_skin():
     step = 0.02 * skin
     for _ in range(200):
         disp = step * rng.standard_normal(pos.shape)
-        kern.move(pos, disp, radius, rows.reference, 10.0, travel)
+        reach = kern.move(pos, disp, radius, rows.reference, 10.0, travel)
         assert np.allclose(travel, np.sum((pos - rows.reference) ** 2, axis=1), rtol=1e-12)
-        if rk.largest_two_sum(travel) > skin:
+        assert reach == rk.largest_two_sum(travel)
+        if reach > skin:
             break
         i, j = cKDTree(pos).query_pairs(2 * R_MAX, output_type="ndarray").T
         touch = np.linalg.norm(pos[i] - pos[j], axis=1) < radius[i] + radius[j]

@@ -49,13 +49,7 @@ from .base import Packer
 from .distributions import SizeDistribution, Uniform, describe, fill_volume
 from .moulds import MeshMould, Mould
 from .neighbours import bin_by_cell
-from .rearrangement_kernels import (
-    NeighbourRows,
-    kernels,
-    largest_two_sum,
-    push_off_walls,
-    worst_and_energy,
-)
+from .rearrangement_kernels import NeighbourRows, kernels
 
 #: Verlet skin of the neighbour rows, in units of the smallest radius
 SKIN = 0.5
@@ -149,6 +143,7 @@ class CollectiveRearrangement(Packer):
             return np.flatnonzero(dw < radius + skin)
 
         near = rebuild()
+        no_wall = (np.zeros(0), np.zeros((0, 3)))
         disp = np.empty_like(pos)
         rel = np.empty(radius.size)
         crowd = np.empty(radius.size)
@@ -167,18 +162,16 @@ class CollectiveRearrangement(Packer):
             energy = np.full(w + 1, np.inf)
             k = 0
             while True:
-                kern.relax(pos, radius, rows.nbr, rows.count, self.relaxation, disp, rel, crowd)
-                if near.size:
-                    dw, normal = mould.near_wall_distance(pos[near])
-                    push_off_walls(near, dw, normal, radius, disp, rel, crowd)
+                dw, normal = mould.near_wall_distance(pos[near]) if near.size else no_wall
+                worst, e = kern.relax(pos, radius, rows.nbr, rows.count, self.relaxation,
+                                      near, dw, normal, disp, rel, crowd)
                 stop = limit if it < self.max_iterations else np.inf
-                worst, e = worst_and_energy(rel)
                 if worst <= stop:
                     break
-                kern.move(pos, disp, radius, rows.reference, 0.5, travel)
+                reach = kern.move(pos, disp, radius, rows.reference, 0.5, travel)
                 it += 1
                 it_stage += 1
-                if largest_two_sum(travel) > skin:  # a pair may have come into reach
+                if reach > skin:  # a pair may have come into reach
                     near = rebuild()
                     rebuilds += 1
                 energy[k % (w + 1)] = e

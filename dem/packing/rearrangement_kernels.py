@@ -25,6 +25,51 @@ from .neighbours import bin_by_cell
 PARALLEL_FROM = 4000
 
 
+@nb.njit(cache=True)
+def push_off_walls(near, dist, normal, radius, disp, rel, crowd):
+    """Wall terms of the particles ``near`` the wall, at signed distances ``dist`` (m)
+    with inward normals: each moves by its full wall overlap, which counts in its
+    relative overlap (over its radius) and half of it in its crowding."""
+    for q in range(near.size):
+        i = near[q]
+        wall = radius[i] - dist[q]
+        if wall > 0.0:
+            for k in range(3):
+                disp[i, k] += wall * normal[q, k]
+            w = wall / radius[i]
+            if w > rel[i]:
+                rel[i] = w
+            crowd[i] += 0.5 * w
+
+
+@nb.njit(cache=True)
+def worst_and_energy(rel):
+    """Largest relative overlap and the sum of their squares (serial: a fixed order)."""
+    worst = 0.0
+    energy = 0.0
+    for i in range(rel.size):
+        energy += rel[i] * rel[i]
+        if rel[i] > worst:
+            worst = rel[i]
+    return worst, energy
+
+
+@nb.njit(cache=True)
+def largest_two_sum(travel):
+    """Sum of the two largest entries of ``travel`` (squared distances, m^2), as a
+    distance (m): how much closer any pair can have come since the rows were built."""
+    a = 0.0
+    b = 0.0
+    for i in range(travel.size):
+        t = travel[i]
+        if t > a:
+            b = a
+            a = t
+        elif t > b:
+            b = t
+    return math.sqrt(a) + math.sqrt(b)
+
+
 def _rows_impl(pos, radius, skin, cell, order, start, dims, nbr, count):
     """Neighbours ``j != i`` with ``|x_i - x_j| < r_i + r_j + skin`` into row ``i`` of
     ``nbr`` (up to its width), ascending, and their number into ``count``; returns the
@@ -69,9 +114,12 @@ def _rows_impl(pos, radius, skin, cell, order, start, dims, nbr, count):
     return most
 
 
-def _relax_impl(pos, radius, nbr, count, relaxation, disp, rel, crowd):
+def _relax_impl(pos, radius, nbr, count, relaxation, near, dist, normal, disp, rel, crowd):
     """Overlap-driven displacement of each particle (m), its largest relative pair
-    overlap and its crowding (sum of ``delta / (r_i + r_j)``), from its row."""
+    overlap and its crowding (sum of ``delta / (r_i + r_j)``), from its row; then the wall
+    terms of the particles ``near`` the wall (:func:`push_off_walls`, at signed distances
+    ``dist`` with inward ``normal``). Returns the largest relative overlap and the sum of
+    their squares (:func:`worst_and_energy`): one call per iteration."""
     n = pos.shape[0]
     for i in prange(n):
         xi = pos[i, 0]
@@ -115,11 +163,14 @@ def _relax_impl(pos, radius, nbr, count, relaxation, disp, rel, crowd):
         disp[i, 2] = sz
         rel[i] = worst
         crowd[i] = crowding
+    push_off_walls(near, dist, normal, radius, disp, rel, crowd)
+    return worst_and_energy(rel)
 
 
 def _move_impl(pos, disp, radius, reference, max_step, travel):
     """Apply the displacements, each capped at ``max_step`` radii; ``travel`` gets each
-    particle's squared distance from ``reference`` (its position at the last row build)."""
+    particle's squared distance from ``reference`` (its position at the last row build).
+    Returns :func:`largest_two_sum` of ``travel`` (m)."""
     n = pos.shape[0]
     for i in prange(n):
         s = math.sqrt(disp[i, 0] ** 2 + disp[i, 1] ** 2 + disp[i, 2] ** 2)
@@ -131,6 +182,7 @@ def _move_impl(pos, disp, radius, reference, max_step, travel):
             e = pos[i, k] - reference[i, k]
             t += e * e
         travel[i] = t
+    return largest_two_sum(travel)
 
 
 def _removal_impl(pos, radius, nbr, count, rel, crowd, limit, out):
@@ -203,51 +255,6 @@ def rows_halved(pos, radius, skin, cell, order, start, dims, nbr, count):
     for i in range(n):
         most = max(most, count[i])
     return most
-
-
-@nb.njit(cache=True)
-def largest_two_sum(travel):
-    """Sum of the two largest entries of ``travel`` (squared distances, m^2), as a
-    distance (m): how much closer any pair can have come since the rows were built."""
-    a = 0.0
-    b = 0.0
-    for i in range(travel.size):
-        t = travel[i]
-        if t > a:
-            b = a
-            a = t
-        elif t > b:
-            b = t
-    return math.sqrt(a) + math.sqrt(b)
-
-
-@nb.njit(cache=True)
-def push_off_walls(near, dist, normal, radius, disp, rel, crowd):
-    """Wall terms of the particles ``near`` the wall, at signed distances ``dist`` (m)
-    with inward normals: each moves by its full wall overlap, which counts in its
-    relative overlap (over its radius) and half of it in its crowding."""
-    for q in range(near.size):
-        i = near[q]
-        wall = radius[i] - dist[q]
-        if wall > 0.0:
-            for k in range(3):
-                disp[i, k] += wall * normal[q, k]
-            w = wall / radius[i]
-            if w > rel[i]:
-                rel[i] = w
-            crowd[i] += 0.5 * w
-
-
-@nb.njit(cache=True)
-def worst_and_energy(rel):
-    """Largest relative overlap and the sum of their squares (serial: a fixed order)."""
-    worst = 0.0
-    energy = 0.0
-    for i in range(rel.size):
-        energy += rel[i] * rel[i]
-        if rel[i] > worst:
-            worst = rel[i]
-    return worst, energy
 
 
 _VARIANTS = {name: serial_and_parallel(impl) for name, impl in

@@ -73,7 +73,8 @@ def largest_two_sum(travel):
 def _rows_impl(pos, radius, skin, cell, order, start, dims, nbr, count):
     """Neighbours ``j != i`` with ``|x_i - x_j| < r_i + r_j + skin`` into row ``i`` of
     ``nbr`` (up to its width), ascending, and their number into ``count``; returns the
-    largest count."""
+    largest count. The 27 cells around a particle's are read as 9 columns along z, each
+    a contiguous range of the cell order."""
     n = pos.shape[0]
     width = nbr.shape[1]
     nx, ny, nz = dims[0], dims[1], dims[2]
@@ -82,6 +83,8 @@ def _rows_impl(pos, radius, skin, cell, order, start, dims, nbr, count):
         cx = c // (ny * nz)
         cy = (c // nz) % ny
         cz = c % nz
+        z0 = max(cz - 1, 0)
+        z1 = min(cz + 1, nz - 1)
         xi = pos[i, 0]
         yi = pos[i, 1]
         zi = pos[i, 2]
@@ -89,24 +92,23 @@ def _rows_impl(pos, radius, skin, cell, order, start, dims, nbr, count):
         m = 0
         for ax in range(max(cx - 1, 0), min(cx + 2, nx)):
             for ay in range(max(cy - 1, 0), min(cy + 2, ny)):
-                for az in range(max(cz - 1, 0), min(cz + 2, nz)):
-                    c2 = (ax * ny + ay) * nz + az
-                    for t in range(start[c2], start[c2 + 1]):
-                        j = order[t]
-                        if j == i:
-                            continue
-                        dx = xi - pos[j, 0]
-                        dy = yi - pos[j, 1]
-                        dz = zi - pos[j, 2]
-                        cut = ri + radius[j]
-                        if dx * dx + dy * dy + dz * dz < cut * cut:
-                            if m < width:  # insertion: the row stays ascending
-                                q = m
-                                while q > 0 and nbr[i, q - 1] > j:
-                                    nbr[i, q] = nbr[i, q - 1]
-                                    q -= 1
-                                nbr[i, q] = j
-                            m += 1
+                col = (ax * ny + ay) * nz
+                for t in range(start[col + z0], start[col + z1 + 1]):
+                    j = order[t]
+                    if j == i:
+                        continue
+                    dx = xi - pos[j, 0]
+                    dy = yi - pos[j, 1]
+                    dz = zi - pos[j, 2]
+                    cut = ri + radius[j]
+                    if dx * dx + dy * dy + dz * dz < cut * cut:
+                        if m < width:  # insertion: the row stays ascending
+                            q = m
+                            while q > 0 and nbr[i, q - 1] > j:
+                                nbr[i, q] = nbr[i, q - 1]
+                                q -= 1
+                            nbr[i, q] = j
+                        m += 1
         count[i] = m
     most = 0
     for i in range(n):
@@ -212,45 +214,50 @@ def _removal_impl(pos, radius, nbr, count, rel, crowd, limit, out):
 
 @nb.njit(cache=True)
 def rows_halved(pos, radius, skin, cell, order, start, dims, nbr, count):
-    """:func:`_rows_impl` for one thread: each pair tested once (the cell itself and 13
-    of its 26 neighbours) and entered in both rows; the same ascending rows."""
+    """:func:`_rows_impl` for one thread: each pair tested once and entered in both rows;
+    the same ascending rows. A particle meets the rest of its own cell and the cell above
+    it (one range of the cell order), then four whole columns along z: the 13 cells of
+    the half stencil."""
     n = pos.shape[0]
     width = nbr.shape[1]
     count[:] = 0
     nx, ny, nz = dims[0], dims[1], dims[2]
-    for c in range(nx * ny * nz):
-        if start[c] == start[c + 1]:
-            continue
+    for s in range(n):
+        i = order[s]
+        c = cell[i]
         cx = c // (ny * nz)
         cy = (c // nz) % ny
         cz = c % nz
-        for code in range(13, 27):  # offsets (ox, oy, oz) at or after (0, 0, 0)
-            ax = cx + code // 9 - 1
-            ay = cy + (code // 3) % 3 - 1
-            az = cz + code % 3 - 1
-            if ax < 0 or ay < 0 or az < 0 or ax >= nx or ay >= ny or az >= nz:
+        z0 = max(cz - 1, 0)
+        z1 = min(cz + 1, nz - 1)
+        ri = radius[i] + skin
+        for col in range(5):  # (0, 0) from the next particle on, then (0, 1), (1, -1..1)
+            if col == 0:
+                ax, ay = cx, cy
+            elif col == 1:
+                ax, ay = cx, cy + 1
+            else:
+                ax, ay = cx + 1, cy + col - 3
+            if ax >= nx or ay < 0 or ay >= ny:
                 continue
-            c2 = (ax * ny + ay) * nz + az
-            for s in range(start[c], start[c + 1]):
-                i = order[s]
-                ri = radius[i] + skin
-                b0 = s + 1 if code == 13 else start[c2]
-                for t in range(b0, start[c2 + 1]):
-                    j = order[t]
-                    dx = pos[i, 0] - pos[j, 0]
-                    dy = pos[i, 1] - pos[j, 1]
-                    dz = pos[i, 2] - pos[j, 2]
-                    cut = ri + radius[j]
-                    if dx * dx + dy * dy + dz * dz < cut * cut:
-                        for a, b in ((i, j), (j, i)):
-                            m = count[a]
-                            if m < width:
-                                q = m
-                                while q > 0 and nbr[a, q - 1] > b:
-                                    nbr[a, q] = nbr[a, q - 1]
-                                    q -= 1
-                                nbr[a, q] = b
-                            count[a] = m + 1
+            base = (ax * ny + ay) * nz
+            t0 = s + 1 if col == 0 else start[base + z0]
+            for t in range(t0, start[base + z1 + 1]):
+                j = order[t]
+                dx = pos[i, 0] - pos[j, 0]
+                dy = pos[i, 1] - pos[j, 1]
+                dz = pos[i, 2] - pos[j, 2]
+                cut = ri + radius[j]
+                if dx * dx + dy * dy + dz * dz < cut * cut:
+                    for a, b in ((i, j), (j, i)):
+                        m = count[a]
+                        if m < width:
+                            q = m
+                            while q > 0 and nbr[a, q - 1] > b:
+                                nbr[a, q] = nbr[a, q - 1]
+                                q -= 1
+                            nbr[a, q] = b
+                        count[a] = m + 1
     most = 0
     for i in range(n):
         most = max(most, count[i])

@@ -33,23 +33,28 @@ class Times(event.Listener):
         self.depth, self.start, self.rows = 0, {}, []
     def on_start(self, ev):
         self.depth += 1
-        self.start[id(ev.data["dispatcher"])] = (time.perf_counter(), self.depth)
+        self.start[id(ev.data["dispatcher"])] = (time.perf_counter(), time.thread_time(),
+                                                 self.depth)
     def on_end(self, ev):
         d = ev.data["dispatcher"]
-        t0, depth = self.start.pop(id(d), (time.perf_counter(), self.depth))
+        t0, c0, depth = self.start.pop(id(d), (time.perf_counter(), time.thread_time(),
+                                               self.depth))
         self.depth -= 1
         py = d.py_func
         self.rows.append({"kernel": f"{py.__module__}.{py.__qualname__}",
-                          "seconds": time.perf_counter() - t0, "depth": depth})
+                          "seconds": time.perf_counter() - t0,
+                          "cpu_s": time.thread_time() - c0, "depth": depth})
 
 times = Times()
 event.register("numba:compile", times)
 from dem.cli import main
 t0 = time.perf_counter()
+c0 = time.process_time()
 rc = main(sys.argv[2:])
 wall = time.perf_counter() - t0
 with open(sys.argv[1], "w") as fh:
-    json.dump({"rc": rc, "wall_s": wall, "compiles": times.rows}, fh)
+    json.dump({"rc": rc, "wall_s": wall, "cpu_s": time.process_time() - c0,
+               "compiles": times.rows}, fh)
 """
 
 
@@ -64,12 +69,16 @@ def run(args: list[str], cache: Path, out: Path) -> dict:
 
 
 def table(res: dict, top: int = 25) -> list[dict]:
-    """Outermost compiles summed per kernel, longest first."""
-    per: dict[str, float] = {}
+    """Outermost compiles summed per kernel (wall and CPU seconds of the compiling
+    thread), longest CPU time first."""
+    per: dict[str, list[float]] = {}
     for r in res["compiles"]:
         if r["depth"] == 1:
-            per[r["kernel"]] = per.get(r["kernel"], 0.0) + r["seconds"]
-    rows = [{"kernel": k, "seconds": v} for k, v in sorted(per.items(), key=lambda kv: -kv[1])]
+            row = per.setdefault(r["kernel"], [0.0, 0.0])
+            row[0] += r["seconds"]
+            row[1] += r.get("cpu_s", r["seconds"])
+    rows = [{"kernel": k, "seconds": w, "cpu_s": c}
+            for k, (w, c) in sorted(per.items(), key=lambda kv: -kv[1][1])]
     return rows[:top] if top else rows
 
 
@@ -79,6 +88,8 @@ def main() -> int:
                    help="the dem command line to time")
     p.add_argument("--json", default=None, help="write the results as JSON here")
     p.add_argument("--top", type=int, default=25, help="kernels to list")
+    p.add_argument("--numba-cache", default=None,
+                   help="an empty folder for numba's cache, kept afterwards (default: a temp one)")
     a = p.parse_args()
     load = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:
@@ -86,18 +97,23 @@ def main() -> int:
         args = [*a.command.split(), "--out", str(tmp / "out")]
         if "compress" in args and "--cache" not in args:
             args += ["--cache", str(tmp / "specimens")]  # the cold run packs, as a new user's
-        cold = run(args, tmp / "numba", tmp / "cold.json")
-        warm = run(args, tmp / "numba", tmp / "warm.json")
+        cache = Path(a.numba_cache) if a.numba_cache else tmp / "numba"
+        cold = run(args, cache, tmp / "cold.json")
+        warm = run(args, cache, tmp / "warm.json")
     rows = table(cold, a.top)
     total = sum(r["seconds"] for r in table(cold, 0))
+    total_cpu = sum(r["cpu_s"] for r in table(cold, 0))
     print(f"dem {a.command}: cold {cold['wall_s']:.1f} s in the command "
-          f"({cold['process_s']:.1f} s with the interpreter), of which compiling "
-          f"{total:.1f} s in {len(table(cold, 0))} kernels; warm {warm['wall_s']:.1f} s "
-          f"(cache loaded, {sum(r['seconds'] for r in table(warm, 0)):.1f} s compiling)")
+          f"({cold['process_s']:.1f} s with the interpreter; {cold.get('cpu_s', 0):.1f} CPU s "
+          f"in the command), of which compiling {total:.1f} s ({total_cpu:.1f} CPU s) in "
+          f"{len(table(cold, 0))} kernels; warm {warm['wall_s']:.1f} s "
+          f"({warm.get('cpu_s', 0):.1f} CPU s; cache loaded, "
+          f"{sum(r['seconds'] for r in table(warm, 0)):.1f} s compiling)")
     print(f"conditions: {os.cpu_count()} cores, load average {load[0]:.2f} at the start, "
           f"{os.getloadavg()[0]:.2f} at the end")
+    print("     wall    CPU  kernel (outermost compile, nested ones included)")
     for r in rows:
-        print(f"  {r['seconds']:7.2f} s  {r['kernel']}")
+        print(f"  {r['seconds']:7.2f} {r['cpu_s']:6.2f}  {r['kernel']}")
     if a.json:
         Path(a.json).write_text(json.dumps({"cold": cold, "warm": warm, "load": load,
                                             "table": table(cold, 0)}, indent=1))

@@ -11,12 +11,19 @@ import math
 import numba as nb
 import numpy as np
 
+# Helpers that divide are inlined by numba (``inline="always"``), so a division follows
+# the caller's error model (a kernel with error_model="numpy" gets inf, not a raise).
+# Division-free ones are plain calls (``_CALL``): LLVM inlines them all the same, at equal
+# speed and to the same bits, while each compiles once rather than being re-typed at
+# every call site (which made the bond kernels' first compile seconds longer:
+# benchmarks/cold_start.py).
 _JIT = dict(cache=True, inline="always")
+_CALL = dict(cache=True)
 
 # Kernels pass quaternions and vectors as tuples: no heap allocation per call.
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_CALL)
 def qmul(a, b):
     """Hamilton product ``a * b`` of two quaternions."""
     return (
@@ -27,13 +34,13 @@ def qmul(a, b):
     )
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_CALL)
 def qconj(a):
     """Conjugate (inverse of a unit quaternion)."""
     return (a[0], -a[1], -a[2], -a[3])
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_CALL)
 def qrotate(q, v):
     """Rotate the 3-vector ``v`` by the unit quaternion ``q``."""
     w, x, y, z = q[0], q[1], q[2], q[3]
@@ -47,7 +54,7 @@ def qrotate(q, v):
     )
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_CALL)
 def qrotate_inv(q, v):
     """Rotate ``v`` by the inverse of the unit quaternion ``q``."""
     return qrotate((q[0], -q[1], -q[2], -q[3]), v)
@@ -122,22 +129,22 @@ def qpow_half(q):
     return qexp(scale(qlog(q), 0.5))
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_CALL)
 def cross(a, b):
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_CALL)
 def dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_CALL)
 def scale(a, s):
     return (a[0] * s, a[1] * s, a[2] * s)
 
 
-@nb.njit(**_JIT)
+@nb.njit(**_CALL)
 def sub(a, b):
     return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
 

@@ -93,8 +93,11 @@ def tri_vertices(verts, faces, t):
             (verts[i2, 0], verts[i2, 1], verts[i2, 2]))
 
 
-@nb.njit(**_JIT)
+# a plain call, not inlined: compiled once, it serves the wall loops, the ownership test
+# and the wall detection (inlined into each, it cost each about a second of compiling)
+@nb.njit(cache=True)
 def closest_on_tri(p, verts, faces, t):
+    """Closest point of triangle ``t`` of the mesh to ``p`` and its region code."""
     a, b, c = tri_vertices(verts, faces, t)
     return closest_point_triangle(p, a, b, c)
 

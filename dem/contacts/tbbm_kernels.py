@@ -431,8 +431,10 @@ def corotational_add_impl(pstart, pbound, live, bi, bj, pos, quat, L0, k, geom, 
     nparts = pbound.shape[0] - 1
     nbroken = 0
     for p in nb.prange(nparts):
-        nbroken += corot_part(p, pstart, pbound, live, bi, bj, pos, quat, L0, k, geom,
-                               strength, tau_factor, qea, qeb, bowing, intact, modes,
+        # np.int64: the parallel loop's index is unsigned in numba's gufunc, which would
+        # compile corot_part a second time, for a uint64 part (7 s: cold_start.py)
+        nbroken += corot_part(np.int64(p), pstart, pbound, live, bi, bj, pos, quat, L0, k,
+                               geom, strength, tau_factor, qea, qeb, bowing, intact, modes,
                                break_step, step, floc, out, flag, nflag, keep_floc, force,
                                torque, dstart, ndef, dpid, dbuf)
     for p in range(nparts):
@@ -444,12 +446,25 @@ def corotational_add_impl(pstart, pbound, live, bi, bj, pos, quat, L0, k, geom, 
     return nbroken
 
 
+# a plain call, not inlined: the general path runs for the few bonds the fast pass
+# flags, and compiled once it serves every caller (inlined, it cost each caller about
+# 4 s of compiling: benchmarks/cold_start.py)
+@nb.njit(cache=True, error_model="numpy")
+def corot_general_loads(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
+                        bowing):
+    """General path for bond ``b``: ``(ok, rr, f)``, False where a strength is reached,
+    the bond frame and the eight load components."""
+    _, rr, ta, tb, l = corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
+    ok, f = corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor, bowing, True)
+    return ok, rr, f
+
+
 @nb.njit(cache=True, inline="always")
 def corot_general(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb, bowing):
     """General path for bond ``b``: ``(mode, rr, f)``, the failure mode (0 if it holds),
     the bond frame and the eight load components."""
-    ok, rr, ta, tb, l = corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
-    ok, f = corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor, bowing, True)
+    ok, rr, f = corot_general_loads(b, bi, bj, pos, quat, L0, k, geom, strength, tau_factor,
+                                    qea, qeb, bowing)
     mode = 0
     if not ok:
         mode = failure_mode(local_loads(f), geom[b, 0], geom[b, 1], geom[b, 2], geom[b, 3],
@@ -487,10 +502,10 @@ def corotational_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea,
     """
     nlive = live.shape[0]
     nchunk = (nlive + CHUNK - 1) // CHUNK
-    for ch in nb.prange(nchunk):
-        nflag[ch] = corot_fast_chunk(ch, nlive, live, bi, bj, pos, quat, L0, k, geom,
-                                      strength, tau_factor, qea, qeb, bowing, intact, floc,
-                                      out, flag, keep_floc)
+    for ch in nb.prange(nchunk):  # np.int64: one signature (see corotational_add_impl)
+        nflag[ch] = corot_fast_chunk(np.int64(ch), nlive, live, bi, bj, pos, quat, L0, k,
+                                      geom, strength, tau_factor, qea, qeb, bowing, intact,
+                                      floc, out, flag, keep_floc)
     nbroken = 0
     for ch in nb.prange(nchunk):
         for a in range(ch * CHUNK, ch * CHUNK + nflag[ch]):
@@ -775,8 +790,8 @@ def corot_loads_now(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, q
         if not intact[b]:
             rows[b, :] = 0.0
             continue
-        _, rr, ta, tb, l = corot_frame(b, bi, bj, pos, quat, qea, qeb, True)
-        _, f = corot_forces(b, rr, ta, tb, l, L0, k, geom, strength, tau_factor, bowing, True)
+        _, rr, f = corot_general_loads(b, bi, bj, pos, quat, L0, k, geom, strength,
+                                       tau_factor, qea, qeb, bowing)
         g = global_loads(rr, f) if glob else local_loads(f)
         for m in range(12):
             rows[b, m] = g[m]

@@ -12,8 +12,8 @@ from dem.packing import rearrangement_kernels as rk
 from dem.packing.collective_rearrangement import REVISION
 
 R_MIN, R_MAX = 1.28e-3, 3.02e-3
-#: no particle near a wall: the wall arguments of the relaxation kernel
-NO_WALL = (np.zeros(0, np.int64), np.zeros(0), np.zeros((0, 3)))
+#: no particle near a wall: the wall query's distances and normals, empty
+NO_WALL = (np.zeros(0), np.zeros((0, 3)))
 
 
 def random_spheres(n: int, seed: int = 0, fill: float = 0.75):
@@ -50,14 +50,21 @@ def brute_relax(pos, radius, relaxation):
     return disp, rel, crowd
 
 
-def relax(pos, radius, kern, skin=0.6e-3, relaxation=0.8):
+def relax(pos, radius, kern, skin=0.6e-3, relaxation=0.8, max_step=10.0):
+    """One iteration with no wall: the rows, each particle's displacement (moved less
+    current position), its relative overlap and crowding."""
     rows = rk.NeighbourRows(skin)
     rows.build(pos, radius, kern)
-    disp, rel, crowd = np.empty_like(pos), np.empty(len(pos)), np.empty(len(pos))
-    worst, energy = kern.relax(pos, radius, rows.nbr, rows.count, relaxation, *NO_WALL,
-                               disp, rel, crowd)
+    n = len(pos)
+    moved, rel, crowd, travel = np.empty_like(pos), np.empty(n), np.empty(n), np.empty(n)
+    worst, energy, reach = kern.relax(pos, radius, rows.nbr, rows.count, relaxation,
+                                      np.full(n, -1, np.int64), *NO_WALL, rows.reference,
+                                      max_step, moved, rel, crowd, travel)
     assert worst == rel.max() and energy == pytest.approx(np.sum(rel**2), rel=1e-12)
-    return rows, disp, rel, crowd
+    assert np.array_equal(rows.reference, pos)  # built at these positions: travel is the step
+    assert travel == pytest.approx(np.sum((moved - pos) ** 2, axis=1), rel=1e-9, abs=1e-30)
+    assert reach == rk.largest_two_sum(travel)
+    return rows, moved - pos, rel, crowd
 
 
 def test_two_spheres_move_apart_by_their_volume_shares():
@@ -138,14 +145,11 @@ def test_rows_stay_valid_until_the_two_largest_travels_reach_the_skin():
     kern = rk.kernels(len(pos), 1)
     rows = rk.NeighbourRows(skin)
     rows.build(pos, radius, kern)
-    travel = np.empty(len(pos))
     step = 0.02 * skin
     for _ in range(200):
-        disp = step * rng.standard_normal(pos.shape)
-        reach = kern.move(pos, disp, radius, rows.reference, 10.0, travel)
-        assert np.allclose(travel, np.sum((pos - rows.reference) ** 2, axis=1), rtol=1e-12)
-        assert reach == rk.largest_two_sum(travel)
-        if reach > skin:
+        pos += step * rng.standard_normal(pos.shape)
+        travel = np.sum((pos - rows.reference) ** 2, axis=1)
+        if rk.largest_two_sum(travel) > skin:
             break
         i, j = cKDTree(pos).query_pairs(2 * R_MAX, output_type="ndarray").T
         touch = np.linalg.norm(pos[i] - pos[j], axis=1) < radius[i] + radius[j]
@@ -157,15 +161,33 @@ def test_rows_stay_valid_until_the_two_largest_travels_reach_the_skin():
     assert rk.largest_two_sum(travel) == pytest.approx(t[-1] + t[-2], rel=1e-12)
 
 
-def test_move_caps_each_step_at_a_fraction_of_the_radius():
-    pos = np.zeros((2, 3))
-    radius = np.array([1e-3, 2e-3])
-    disp = np.array([[3e-3, 4e-3, 0.0], [1e-4, 0.0, 0.0]])
-    travel = np.empty(2)
-    rk.kernels(2, 1).move(pos, disp, radius, np.zeros((2, 3)), 0.5, travel)
-    assert pos[0] == pytest.approx([0.3e-3, 0.4e-3, 0.0], rel=1e-12)  # capped at 0.5 r
-    assert pos[1] == pytest.approx([1e-4, 0.0, 0.0], rel=1e-12)  # under the cap: as given
-    assert travel == pytest.approx([0.25e-6, 1e-8], rel=1e-12)
+def test_each_step_is_capped_at_a_fraction_of_the_radius():
+    """A deep overlap moves each sphere by at most ``max_step`` of its radius, along the
+    pair's axis; a shallow one by its share, uncapped."""
+    ra, rb = 1e-3, 2e-3
+    deep = np.array([[0.0, 0.0, 0.0], [0.5e-3, 0.0, 0.0]])  # overlap 2.5 mm
+    _, disp, _, _ = relax(deep, np.array([ra, rb]), rk.kernels(2, 1), max_step=0.5)
+    assert disp[0] == pytest.approx([-0.5 * ra, 0.0, 0.0], rel=1e-12)  # capped at 0.5 r_a
+    assert disp[1] == pytest.approx([0.8 * 2.5e-3 * ra**3 / (ra**3 + rb**3), 0.0, 0.0],
+                                    rel=1e-9)  # under its cap (1 mm): its share
+
+
+def test_the_wall_pushes_a_particle_by_its_full_overlap():
+    """A particle near the wall moves by its whole wall overlap along the inward normal;
+    that overlap over its radius is its relative overlap, half of it its crowding."""
+    r = 2e-3
+    pos = np.array([[0.0, 0.0, 0.5e-3]])  # 1.5 mm into the floor z = 0
+    rows = rk.NeighbourRows(0.6e-3)
+    kern = rk.kernels(1, 1)
+    rows.build(pos, np.array([r]), kern)
+    moved, rel, crowd, travel = np.empty_like(pos), np.empty(1), np.empty(1), np.empty(1)
+    worst, _, _ = kern.relax(pos, np.array([r]), rows.nbr, rows.count, 0.8,
+                             np.zeros(1, np.int64), np.array([0.5e-3]),
+                             np.array([[0.0, 0.0, 1.0]]), rows.reference, 10.0, moved, rel,
+                             crowd, travel)
+    assert moved[0] == pytest.approx([0.0, 0.0, 2e-3], rel=1e-12)
+    assert worst == rel[0] == pytest.approx(0.75, rel=1e-12)
+    assert crowd[0] == pytest.approx(0.375, rel=1e-12)
 
 
 def test_packing_is_the_same_on_one_and_two_threads(monkeypatch):

@@ -51,8 +51,9 @@ from .moulds import MeshMould, Mould
 from .neighbours import bin_by_cell
 from .rearrangement_kernels import NeighbourRows, kernels
 
-#: Verlet skin of the neighbour rows, in units of the smallest radius
-SKIN = 0.5
+#: Verlet skin of the neighbour rows at the start, and its bounds, in units of the
+#: smallest radius; and the row builds' intervals (iterations) outside which it changes
+SKIN, SKIN_RANGE, SKIN_INTERVALS = 0.5, (0.25, 2.0), (8, 64)
 #: bumped whenever the same parameters and seed give another packing, so that packings
 #: cached under the parameters (dem.lab.specimens) are made anew: 2 sums each particle's
 #: overlaps in ascending order of the partner (the neighbour rows)
@@ -134,17 +135,25 @@ class CollectiveRearrangement(Packer):
             mould.set_band(2.0 * float(radius.max()))
         pos, radius = _spatial_order(pos, radius)  # neighbours near in memory
         skin = SKIN * float(radius.min())
+        skin_lo, skin_hi = (f * float(radius.min()) for f in SKIN_RANGE)
         kern = kernels(radius.size)
         rows = NeighbourRows(skin)
 
         def rebuild():
+            """Rows of ``pos``; the particles within reach of the wall, and each one's
+            entry among them (-1: none)."""
+            rows.skin = skin
             rows.build(pos, radius, kern)
             dw, _ = mould.near_wall_distance(pos)
-            return np.flatnonzero(dw < radius + skin)
+            near = np.flatnonzero(dw < radius + skin)
+            wall_of = np.full(radius.size, -1, np.int64)
+            wall_of[near] = np.arange(near.size)
+            return near, wall_of
 
-        near = rebuild()
+        near, wall_of = rebuild()
+        built_at = 0  # iteration of the last row build
         no_wall = (np.zeros(0), np.zeros((0, 3)))
-        disp = np.empty_like(pos)
+        moved = np.empty_like(pos)
         rel = np.empty(radius.size)
         crowd = np.empty(radius.size)
         travel = np.empty(radius.size)
@@ -163,16 +172,19 @@ class CollectiveRearrangement(Packer):
             k = 0
             while True:
                 dw, normal = mould.near_wall_distance(pos[near]) if near.size else no_wall
-                worst, e = kern.relax(pos, radius, rows.nbr, rows.count, self.relaxation,
-                                      near, dw, normal, disp, rel, crowd)
+                worst, e, reach = kern.relax(pos, radius, rows.nbr, rows.count,
+                                             self.relaxation, wall_of, dw, normal,
+                                             rows.reference, 0.5, moved, rel, crowd, travel)
                 stop = limit if it < self.max_iterations else np.inf
                 if worst <= stop:
                     break
-                reach = kern.move(pos, disp, radius, rows.reference, 0.5, travel)
+                pos, moved = moved, pos  # the iteration's positions, kept
                 it += 1
                 it_stage += 1
                 if reach > skin:  # a pair may have come into reach
-                    near = rebuild()
+                    skin = _adapted_skin(skin, it - built_at, skin_lo, skin_hi)
+                    near, wall_of = rebuild()
+                    built_at = it
                     rebuilds += 1
                 energy[k % (w + 1)] = e
                 k += 1
@@ -186,14 +198,15 @@ class CollectiveRearrangement(Packer):
                 keep = ~gone
                 pos = np.ascontiguousarray(pos[keep])
                 radius = np.ascontiguousarray(radius[keep])
-                disp = np.empty_like(pos)
+                moved = np.empty_like(pos)
                 rel = np.empty(radius.size)
                 crowd = np.empty(radius.size)
                 travel = np.empty(radius.size)
                 if radius.size == 0:
                     break
                 kern = kernels(radius.size)
-                near = rebuild()
+                near, wall_of = rebuild()
+                built_at = it
                 rebuilds += 1
                 removal_rounds += 1
                 continue
@@ -211,6 +224,19 @@ class CollectiveRearrangement(Packer):
                 "removal_rounds": removal_rounds, "limits": history,
                 "stage_iterations": stage_iterations, "list_builds": rebuilds}
         return pos, radius, info
+
+
+def _adapted_skin(skin: float, interval: int, lo: float, hi: float) -> float:
+    """The skin (m) for the next rows, from the iterations the last ones lasted: wider
+    when they lasted under ``SKIN_INTERVALS[0]`` (the particles move fast: a build each
+    iteration or two costs more than longer rows), narrower over ``SKIN_INTERVALS[1]``
+    (shorter rows make each iteration cheaper). Any skin gives the same packing: the rows
+    hold every pair within reach, and only overlapping pairs count."""
+    if interval < SKIN_INTERVALS[0]:
+        return min(1.5 * skin, hi)
+    if interval > SKIN_INTERVALS[1]:
+        return max(skin / 1.25, lo)
+    return skin
 
 
 def _spatial_order(pos: np.ndarray, radius: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -26,23 +26,6 @@ PARALLEL_FROM = 4000
 
 
 @nb.njit(cache=True)
-def push_off_walls(near, dist, normal, radius, disp, rel, crowd):
-    """Wall terms of the particles ``near`` the wall, at signed distances ``dist`` (m)
-    with inward normals: each moves by its full wall overlap, which counts in its
-    relative overlap (over its radius) and half of it in its crowding."""
-    for q in range(near.size):
-        i = near[q]
-        wall = radius[i] - dist[q]
-        if wall > 0.0:
-            for k in range(3):
-                disp[i, k] += wall * normal[q, k]
-            w = wall / radius[i]
-            if w > rel[i]:
-                rel[i] = w
-            crowd[i] += 0.5 * w
-
-
-@nb.njit(cache=True)
 def worst_and_energy(rel):
     """Largest relative overlap and the sum of their squares (serial: a fixed order)."""
     worst = 0.0
@@ -116,12 +99,19 @@ def _rows_impl(pos, radius, skin, cell, order, start, dims, nbr, count):
     return most
 
 
-def _relax_impl(pos, radius, nbr, count, relaxation, near, dist, normal, disp, rel, crowd):
-    """Overlap-driven displacement of each particle (m), its largest relative pair
-    overlap and its crowding (sum of ``delta / (r_i + r_j)``), from its row; then the wall
-    terms of the particles ``near`` the wall (:func:`push_off_walls`, at signed distances
-    ``dist`` with inward ``normal``). Returns the largest relative overlap and the sum of
-    their squares (:func:`worst_and_energy`): one call per iteration."""
+def _relax_impl(pos, radius, nbr, count, relaxation, wall_of, dist, normal, reference,
+                max_step, moved, rel, crowd, travel):
+    """One iteration of every particle, from its row: its overlap-driven displacement,
+    plus the full wall overlap for a particle near the wall (``wall_of[i]``: its entry in
+    the signed distances ``dist`` and inward ``normal`` of the wall query, or -1), capped
+    at ``max_step`` radii and added to its position into ``moved``; its largest relative
+    overlap (pair overlap over the smaller radius, wall overlap over its radius) into
+    ``rel``; its crowding (``delta / (r_i + r_j)`` summed, half the relative wall
+    overlap) into ``crowd``; its squared distance from ``reference`` (its position at the
+    last row build) into ``travel``. ``pos`` is not written: the iteration is kept only
+    when its largest overlap is still above the limit. Returns the largest relative
+    overlap, the sum of their squares (:func:`worst_and_energy`) and
+    :func:`largest_two_sum` of ``travel`` (m)."""
     n = pos.shape[0]
     for i in prange(n):
         xi = pos[i, 0]
@@ -160,31 +150,34 @@ def _relax_impl(pos, radius, nbr, count, relaxation, near, dist, normal, disp, r
             if r > worst:
                 worst = r
             crowding += delta / cut
-        disp[i, 0] = sx
-        disp[i, 1] = sy
-        disp[i, 2] = sz
+        q = wall_of[i]
+        if q >= 0:
+            wall = ri - dist[q]
+            if wall > 0.0:
+                sx += wall * normal[q, 0]
+                sy += wall * normal[q, 1]
+                sz += wall * normal[q, 2]
+                w = wall / ri
+                if w > worst:
+                    worst = w
+                crowding += 0.5 * w
         rel[i] = worst
         crowd[i] = crowding
-    push_off_walls(near, dist, normal, radius, disp, rel, crowd)
-    return worst_and_energy(rel)
-
-
-def _move_impl(pos, disp, radius, reference, max_step, travel):
-    """Apply the displacements, each capped at ``max_step`` radii; ``travel`` gets each
-    particle's squared distance from ``reference`` (its position at the last row build).
-    Returns :func:`largest_two_sum` of ``travel`` (m)."""
-    n = pos.shape[0]
-    for i in prange(n):
-        s = math.sqrt(disp[i, 0] ** 2 + disp[i, 1] ** 2 + disp[i, 2] ** 2)
-        cap = max_step * radius[i]
-        f = 1.0 if s <= cap else cap / s
-        t = 0.0
-        for k in range(3):
-            pos[i, k] += f * disp[i, k]
-            e = pos[i, k] - reference[i, k]
-            t += e * e
-        travel[i] = t
-    return largest_two_sum(travel)
+        step = math.sqrt(sx ** 2 + sy ** 2 + sz ** 2)
+        cap = max_step * ri
+        f = 1.0 if step <= cap else cap / step
+        x = xi + f * sx
+        y = yi + f * sy
+        z = zi + f * sz
+        moved[i, 0] = x
+        moved[i, 1] = y
+        moved[i, 2] = z
+        ex = x - reference[i, 0]
+        ey = y - reference[i, 1]
+        ez = z - reference[i, 2]
+        travel[i] = ex * ex + ey * ey + ez * ez
+    worst, energy = worst_and_energy(rel)
+    return worst, energy, largest_two_sum(travel)
 
 
 def _removal_impl(pos, radius, nbr, count, rel, crowd, limit, out):
@@ -265,8 +258,7 @@ def rows_halved(pos, radius, skin, cell, order, start, dims, nbr, count):
 
 
 _VARIANTS = {name: serial_and_parallel(impl) for name, impl in
-             (("rows", _rows_impl), ("relax", _relax_impl), ("move", _move_impl),
-              ("removal", _removal_impl))}
+             (("rows", _rows_impl), ("relax", _relax_impl), ("removal", _removal_impl))}
 
 
 def kernels(n: int, threads: int | None = None) -> SimpleNamespace:
@@ -282,7 +274,9 @@ def kernels(n: int, threads: int | None = None) -> SimpleNamespace:
 
 class NeighbourRows:
     """Verlet rows of every particle: neighbours within ``r_i + r_j + skin`` (m), in a
-    padded ``(n, width)`` array, and the positions at the build."""
+    padded ``(n, width)`` array, and the positions at the build. The width grows to the
+    longest row, and shrinks when the rows have become much shorter (the packing's rows
+    start long, in the overlapping insertion)."""
 
     def __init__(self, skin: float):
         self.skin = float(skin)
@@ -308,4 +302,6 @@ class NeighbourRows:
                 break
             width = int(most) + 8
             self.nbr = np.empty((n, width), np.int32)
+        if most + 8 <= 0.75 * width:  # narrower rows: less memory read per iteration
+            self.nbr = np.ascontiguousarray(self.nbr[:, :most + 8])
         self.reference = pos.copy()

@@ -4,7 +4,9 @@ Runs a command of the package (default: the main job, ``dem compress``) in a fre
 process with an empty numba cache, records numba's ``numba:compile`` events (each
 dispatcher's compile time, nested compiles counted once, in the outermost), and prints
 the kernels by their compile time with the total, beside the run's wall time. A second
-run with the cache now filled shows what loading instead of compiling costs.
+run with the cache now filled shows what loading instead of compiling costs. What the
+warm-up process of ``dem compress`` (:mod:`dem.lab.warmup`) compiles beside the packing is
+not in the table (another process); its CPU time is printed beside the command's.
 
     python -m benchmarks.cold_start                  # dem compress, into a temp folder
     python -m benchmarks.cold_start --json out.json  # also the table as JSON
@@ -25,7 +27,7 @@ from pathlib import Path
 
 #: run in the child: install a numba compile-event listener, then run the CLI
 CHILD = r"""
-import json, sys, time
+import json, resource, sys, time
 from numba.core import event
 
 class Times(event.Listener):
@@ -53,8 +55,9 @@ c0 = time.process_time()
 rc = main(sys.argv[2:])
 wall = time.perf_counter() - t0
 with open(sys.argv[1], "w") as fh:
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)  # the warm-up (dem.lab.warmup)
     json.dump({"rc": rc, "wall_s": wall, "cpu_s": time.process_time() - c0,
-               "compiles": times.rows}, fh)
+               "children_cpu_s": kids.ru_utime + kids.ru_stime, "compiles": times.rows}, fh)
 """
 
 
@@ -105,7 +108,8 @@ def main() -> int:
     total_cpu = sum(r["cpu_s"] for r in table(cold, 0))
     print(f"dem {a.command}: cold {cold['wall_s']:.1f} s in the command "
           f"({cold['process_s']:.1f} s with the interpreter; {cold.get('cpu_s', 0):.1f} CPU s "
-          f"in the command), of which compiling {total:.1f} s ({total_cpu:.1f} CPU s) in "
+          f"in the command, {cold.get('children_cpu_s', 0):.1f} in the warm-up process), of "
+          f"which compiling in the command {total:.1f} s ({total_cpu:.1f} CPU s) in "
           f"{len(table(cold, 0))} kernels; warm {warm['wall_s']:.1f} s "
           f"({warm.get('cpu_s', 0):.1f} CPU s; cache loaded, "
           f"{sum(r['seconds'] for r in table(warm, 0)):.1f} s compiling)")

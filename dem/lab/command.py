@@ -57,7 +57,7 @@ def main(args: argparse.Namespace) -> int:
             return _compare(args)
         case_g(full=args.full, seeds=int(args.seeds), out=args.out, cache=args.cache,
                record=not args.no_record, max_strain=args.max_strain,
-               post_peak=args.post_peak, dt=args.dt)
+               post_peak=args.post_peak, dt=args.dt, warm_up=True)
     except InputError as e:
         print(f"dem compress: {e}", file=sys.stderr)
         return 2

@@ -23,6 +23,7 @@ from .parameters import BondedMaterial
 from .result import CompressionResult
 from .specimens import reference_cylinder, small_cylinder
 from .stopping import StopCriteria
+from .warmup import crush_kernels_meanwhile
 
 #: thesis Table 4.6: mean of five seeds and CoV (%)
 TABLE_4_6 = {"f_c (MPa)": (30.95, 1.28), "eps_c": (0.001248, 1.61),
@@ -38,22 +39,28 @@ def default_cache() -> Path:
 def case_g(*, full: bool = False, seeds: int = 1, out: str | Path = "runs/compress",
            cache: str | Path | None = None, record: bool = True, max_strain: float = 0.004,
            post_peak: float = 0.6, dt: float | None = None, max_wall: float | None = None,
-           specimen=None, log: Callable[[str], None] = print) -> list[CompressionResult]:
+           specimen=None, log: Callable[[str], None] = print,
+           warm_up: bool = False) -> list[CompressionResult]:
     """Run case G for ``seeds`` strength seeds (0, 1, ...); write each seed's outputs in
     ``out`` and ``bulk_properties.csv``; print the table beside Table 4.6.
 
     As in the thesis (Section 4.6: "the only difference between them being the random
     number used in the determination of the bond strengths"), every seed crushes the
     same packed specimen (packing seed 1, or ``specimen`` when given) and redraws only
-    the bond strengths."""
+    the bond strengths.
+
+    ``warm_up``: where the specimen has to be packed, compile the crush's kernels in a
+    second process meanwhile (:mod:`dem.lab.warmup`; what ``dem compress`` does)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     cache = default_cache() if cache is None else Path(cache)
     t0 = time.perf_counter()
     mat = BondedMaterial.reference(dt=dt or (1e-7 if full else 2e-7))
     if specimen is None:
-        specimen = (reference_cylinder if full else small_cylinder)(seed=1, cache=cache,
-                                                                    verbose=True)
+        size = (0.1, 0.2) if full else (0.05, 0.1)  # the moulds of the two cylinders
+        meanwhile = (lambda: crush_kernels_meanwhile(*size, mat.dt)) if warm_up else None
+        specimen = (reference_cylinder if full else small_cylinder)(
+            seed=1, cache=cache, verbose=True, meanwhile=meanwhile)
     log(f"specimen ready in {time.perf_counter() - t0:.1f} s: {specimen.n} particles, "
         f"porosity {specimen.report.porosity:.3f}")
     stop = StopCriteria(post_peak=post_peak, max_strain=max_strain, max_wall=max_wall)

@@ -9,8 +9,11 @@ uniform in 1.28-3.02 mm); :func:`small_cylinder` is the 50 x 100 mm default.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
+from collections.abc import Callable
+from contextlib import AbstractContextManager
 from pathlib import Path
 
 import numpy as np
@@ -38,9 +41,11 @@ def _key(mould: Mould, packer: CollectiveRearrangement, seed: int) -> str:
 
 
 def packed_specimen(mould: Mould, packer: CollectiveRearrangement | None = None, *,
-                    seed: int = 1, cache: str | Path | None = None,
-                    verbose: bool = False) -> Packing:
-    """Pack ``mould`` (default packer: uniform radii 1.28-3.02 mm) or reuse the cached one."""
+                    seed: int = 1, cache: str | Path | None = None, verbose: bool = False,
+                    meanwhile: Callable[[], AbstractContextManager] | None = None) -> Packing:
+    """Pack ``mould`` (default packer: uniform radii 1.28-3.02 mm) or reuse the cached one;
+    the packing runs inside the context ``meanwhile()`` where given (e.g. compiling the
+    next stage's kernels in another process: :mod:`dem.lab.warmup`)."""
     packer = packer or CollectiveRearrangement(r_min=R_MIN, r_max=R_MAX)
     path = None
     if cache is not None:
@@ -52,24 +57,29 @@ def packed_specimen(mould: Mould, packer: CollectiveRearrangement | None = None,
     if verbose:
         print(f"specimen: packing {mould.describe()} by collective rearrangement ...",
               flush=True)
-    packing = packer.pack(mould, seed=seed)
+    with meanwhile() if meanwhile is not None else contextlib.nullcontext():
+        packing = packer.pack(mould, seed=seed)
     if path is not None:
         packing.save(path)
     return packing
 
 
 def reference_cylinder(seed: int = 1, cache: str | Path | None = None,
-                       verbose: bool = False) -> Packing:
+                       verbose: bool = False,
+                       meanwhile: Callable[[], AbstractContextManager] | None = None
+                       ) -> Packing:
     """Case G specimen: cylinder 100 mm x 200 mm, radii uniform in 1.28-3.02 mm."""
-    return packed_specimen(CylinderMould(0.1, 0.2), seed=seed, cache=cache, verbose=verbose)
+    return packed_specimen(CylinderMould(0.1, 0.2), seed=seed, cache=cache, verbose=verbose,
+                           meanwhile=meanwhile)
 
 
 def small_cylinder(seed: int = 1, cache: str | Path | None = None, diameter: float = 0.05,
-                   verbose: bool = False) -> Packing:
+                   verbose: bool = False,
+                   meanwhile: Callable[[], AbstractContextManager] | None = None) -> Packing:
     """A cylinder of aspect ratio 2 (default 50 x 100 mm) with the thesis' radii."""
     check_positive("diameter", diameter)
     return packed_specimen(CylinderMould(diameter, 2 * diameter), seed=seed, cache=cache,
-                           verbose=verbose)
+                           verbose=verbose, meanwhile=meanwhile)
 
 
 def thin_disc(diameter: float, thickness: float, particle_radius: float, *, seed: int = 1,

@@ -1,0 +1,83 @@
+"""Compile the crush's kernels in a second process while this one packs the specimen.
+
+A first run of ``dem compress`` packs the specimen (one core) and then compiles the
+kernels of the crush. :func:`crush_kernels_meanwhile` starts ``python -m dem.lab.warmup``
+beside the packing: it builds the same compression test on a stand-in specimen (a cubic
+lattice of as many spheres in the same mould, so that every stage picks the same serial
+or parallel variant), runs a few steps and so compiles those kernels into numba's disk
+cache, which the main process then loads instead of compiling. Nothing of the stand-in
+reaches the results; if the warm-up fails or is slow, the main process compiles what is
+missing itself.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import subprocess
+import sys
+from collections.abc import Iterator
+
+import numpy as np
+
+#: the longest wait (s) for the warm-up once the packing is done
+WAIT_S = 300.0
+
+
+@contextlib.contextmanager
+def crush_kernels_meanwhile(diameter: float, height: float, dt: float) -> Iterator[None]:
+    """Run the body (the packing) while a second process compiles the kernels of the crush
+    of a ``diameter`` x ``height`` (m) cylinder at time step ``dt`` (s); on leaving, wait
+    for it. Runs the body alone on a single core."""
+    if (os.cpu_count() or 1) < 2:
+        yield
+        return
+    proc = subprocess.Popen([sys.executable, "-m", "dem.lab.warmup", repr(diameter),
+                             repr(height), repr(dt)], stdin=subprocess.DEVNULL,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        yield
+    finally:
+        try:
+            proc.wait(WAIT_S)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+def stand_in(diameter: float, height: float, r: float):
+    """A simple cubic lattice of touching spheres of radius ``r`` (m) inside the cylinder
+    (about as many spheres as a packing of mean radius ``r``)."""
+    from ..packing import CylinderMould
+    from ..packing.base import Packing
+
+    n_xy, n_z = math.ceil(diameter / (2 * r)), math.ceil(height / (2 * r))
+    g = (np.arange(n_xy) - (n_xy - 1) / 2) * 2 * r
+    x, y, z = np.meshgrid(g, g, (np.arange(n_z) + 0.5) * 2 * r, indexing="ij")
+    pos = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    inside = (np.hypot(pos[:, 0], pos[:, 1]) <= diameter / 2 - r) & (pos[:, 2] <= height - r)
+    pos = np.ascontiguousarray(pos[inside])
+    return Packing(pos, np.full(len(pos), r), CylinderMould(diameter, height), report=None)
+
+
+def main(argv: list[str]) -> int:
+    from .compression import CompressionTest
+    from .diagnostics import OrientationAtPeak
+    from .parameters import BondedMaterial
+    from .specimens import R_MAX, R_MIN
+    from .stopping import StopCriteria
+
+    diameter, height, dt = (float(a) for a in argv)
+    test = CompressionTest(stand_in(diameter, height, (R_MIN + R_MAX) / 2),
+                           BondedMaterial.reference(dt=dt))
+    test.sim.add_operation(OrientationAtPeak(lambda s: test.live(s)["stress"], test.bonds),
+                           test.sample_every)
+    test.run(StopCriteria(max_steps=1), chunk=test.sample_every)
+    test.bonds.end_loads()
+    test.bonds.local_forces()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,49 @@
+"""The warm-up of ``dem compress`` (:mod:`dem.lab.warmup`): its stand-in specimen makes the
+crush pick the kernels' variants the real 50 x 100 mm specimen picks (2,519 particles,
+11,052 bonds: serial particle loops, the bonds added directly), and the packing runs
+while the second process runs, which is waited for."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dem.lab import warmup
+from dem.lab.compression import CompressionTest
+from dem.lab.parameters import BondedMaterial
+from dem.lab.specimens import R_MAX, R_MIN
+from dem.parallel import PARALLEL_BONDS, PARALLEL_PARTICLES
+
+
+def test_stand_in_inside_the_mould_and_of_the_same_variants():
+    r = (R_MIN + R_MAX) / 2
+    p = warmup.stand_in(0.05, 0.1, r)
+    assert np.all(np.hypot(p.positions[:, 0], p.positions[:, 1]) <= 0.025 - r + 1e-12)
+    assert np.all((p.positions[:, 2] >= r - 1e-12) & (p.positions[:, 2] <= 0.1 - r + 1e-12))
+    test = CompressionTest(p, BondedMaterial.reference(dt=2e-7))
+    assert test.sim.state.n < PARALLEL_PARTICLES  # as the real specimen's 2,519
+    assert test.bonds.n_bonds >= PARALLEL_BONDS  # as its 11,052
+    assert test.bonds.adds_loads_directly
+
+
+class _Proc:
+    def __init__(self, args, **kw):
+        self.args, self.waited = args, False
+        _Proc.last = self
+
+    def wait(self, timeout=None):
+        self.waited = True
+        return 0
+
+
+def test_meanwhile_starts_the_warm_up_and_waits(monkeypatch):
+    monkeypatch.setattr(warmup.subprocess, "Popen", _Proc)
+    monkeypatch.setattr(warmup.os, "cpu_count", lambda: 2)
+    with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):
+        assert _Proc.last.args[1:3] == ["-m", "dem.lab.warmup"]
+        assert not _Proc.last.waited
+    assert _Proc.last.waited
+    _Proc.last = None
+    monkeypatch.setattr(warmup.os, "cpu_count", lambda: 1)  # one core: the packing alone
+    with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):
+        pass
+    assert _Proc.last is None

@@ -132,10 +132,11 @@ def _relax_impl(pos, radius, nbr, count, relaxation, wall_of, dist, normal, refe
             rj = radius[j]
             d2 = ex * ex + ey * ey + ez * ez
             cut = ri + rj
-            if d2 >= cut * cut:
-                continue
+            # branch-free: a pair that does not overlap has delta = 0 and adds nothing
+            # (a select, not a jump: rows mix both kinds, and a mispredicted jump costs
+            # more than the arithmetic)
             d = math.sqrt(d2)
-            delta = cut - d
+            delta = cut - d if d2 < cut * cut else 0.0
             if d < 1e-12 * cut:  # coincident centres: split along a fixed axis
                 ex = 1.0 if i < j else -1.0
                 ey = 0.0
@@ -146,9 +147,7 @@ def _relax_impl(pos, radius, nbr, count, relaxation, wall_of, dist, normal, refe
             sx += s * ex
             sy += s * ey
             sz += s * ez
-            r = delta / min(ri, rj)
-            if r > worst:
-                worst = r
+            worst = max(worst, delta / min(ri, rj))
             crowding += delta / cut
         q = wall_of[i]
         if q >= 0:

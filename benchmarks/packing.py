@@ -143,5 +143,54 @@ def profile(which: str, diameter: float, seed: int = 1) -> dict:
                       for k in seconds}}
 
 
-if __name__ == "__main__":  # python -m benchmarks.packing now|before DIAMETER_M
-    print(json.dumps(profile(sys.argv[1], float(sys.argv[2])), indent=1))
+_TREE_CHILD = """
+import hashlib, json, sys, time
+from dem.packing import BoxMould, CollectiveRearrangement, CylinderMould
+import dem
+CollectiveRearrangement(1.28e-3, 3.02e-3).pack(BoxMould.from_size(0.02), seed=1)  # compile
+d, seed = float(sys.argv[1]), int(sys.argv[2])
+t, c = time.perf_counter(), time.process_time()
+p = CollectiveRearrangement(1.28e-3, 3.02e-3).pack(CylinderMould(d, 2 * d), seed=seed)
+wall, cpu = time.perf_counter() - t, time.process_time() - c
+digest = hashlib.sha1(p.positions.tobytes() + p.radii.tobytes()).hexdigest()[:16]
+print(json.dumps({"package": dem.__file__, "particles": p.n, "wall_s": wall, "cpu_s": cpu,
+                  "iterations": p.report.packer["iterations"],
+                  "list_builds": p.report.packer["list_builds"], "digest": digest}))
+"""
+
+
+def compare_trees(old: str, diameter: float, seed: int = 1, threads: int = 2,
+                  rounds: int = 2) -> dict:
+    """The same pack by the packer of source tree ``old`` and of this one, each in fresh
+    processes (``PYTHONPATH`` set to its tree), alternated over ``rounds``, best wall and
+    CPU seconds of each, and a digest of the packing (equal digests: the same packing
+    bit for bit)."""
+    import os as _os
+
+    trees = {"old": str(Path(old).resolve()), "now": str(HERE.parent)}
+    best: dict = {}
+    for _ in range(rounds):
+        for name, tree in trees.items():
+            env = dict(_os.environ, NUMBA_NUM_THREADS=str(threads), PYTHONPATH=tree)
+            p = subprocess.run([sys.executable, "-c", _TREE_CHILD, str(diameter), str(seed)],
+                               capture_output=True, text=True, cwd=tree, env=env, check=True)
+            r = json.loads(p.stdout.splitlines()[-1])
+            print(name, json.dumps(r), flush=True)
+            b = best.setdefault(name, r)
+            for k in ("wall_s", "cpu_s"):
+                b[k] = min(b[k], r[k])
+    return {"diameter_mm": round(1e3 * diameter), "seed": seed, "threads": threads,
+            "rounds": rounds, "load": list(_os.getloadavg()), **best,
+            "wall_ratio_old_over_now": best["old"]["wall_s"] / best["now"]["wall_s"],
+            "same_packing": best["old"]["digest"] == best["now"]["digest"]}
+
+
+if __name__ == "__main__":
+    # python -m benchmarks.packing now|before DIAMETER_M: one pack, part by part
+    # python -m benchmarks.packing compare OLD_TREE DIAMETER_M [ROUNDS]: trees side by side
+    if sys.argv[1] == "compare":
+        rounds = int(sys.argv[4]) if len(sys.argv) > 4 else 2
+        print(json.dumps(compare_trees(sys.argv[2], float(sys.argv[3]), rounds=rounds),
+                         indent=1))
+    else:
+        print(json.dumps(profile(sys.argv[1], float(sys.argv[2])), indent=1))

@@ -10,7 +10,8 @@ properties is measured on the same code and seed.
 Reported per specimen: wall seconds of packing, of building the scene (bonds, contacts,
 plates) and of the crush, with the total; steps and steps per second; peak resident
 memory, and the bytes per particle and per bond of the particle state's and the bond
-law's arrays; the bulk properties (f_c, eps_c, E_c(0.4), nu(0.4), broken bonds).
+law's arrays (and, from the two sizes, what each further particle adds to the peak);
+the bulk properties (f_c, eps_c, E_c(0.4), nu(0.4), broken bonds).
 
     python -m benchmarks.large                 # both specimens (about half an hour)
     python -m benchmarks.large --only 200      # the large one alone
@@ -65,7 +66,6 @@ print(json.dumps({
     "steps_per_s": res.info["steps"] / t_crush, "ms_per_step": 1e3 * t_crush / res.info["steps"],
     "peak_rss_MiB": peak_mib(), "particle_bytes_each": state_bytes / packing.n,
     "bond_bytes_each": bond_bytes / max(law.n_bonds, 1),
-    "peak_rss_bytes_per_particle": peak_mib() * 2**20 / packing.n,
     "f_c_MPa": b.f_c / 1e6, "eps_c": b.eps_c, "E_c04_GPa": b.E_c04 / 1e9, "nu04": b.nu04,
     "broken_peak_pct": 100 * b.broken_peak, "stopped": res.info["stopped"],
     "threads": numba.get_num_threads()}))
@@ -110,6 +110,10 @@ def bench_large(quick: bool, diameters: tuple[float, ...] = (0.2, 0.1)) -> dict:
         out["size_effect"] = {k: big[k] / ref[k] for k in
                               ("f_c_MPa", "eps_c", "E_c04_GPa", "nu04", "porosity",
                                "bonds_per_particle")}
+        # what a further particle (with its bonds) adds to the peak, between the two sizes
+        out["peak_bytes_per_added_particle"] = (
+            (big["peak_rss_MiB"] - ref["peak_rss_MiB"]) * 2**20
+            / (big["particles"] - ref["particles"]))
     return out
 
 

@@ -10,6 +10,7 @@ not in the table (another process); its CPU time is printed beside the command's
 
     python -m benchmarks.cold_start                  # dem compress, into a temp folder
     python -m benchmarks.cold_start --json out.json  # also the table as JSON
+    python -m benchmarks.cold_start --no-warm-up     # every kernel compiled in the command
 
 The conditions (cores, load average) are printed with the figures.
 """
@@ -61,8 +62,9 @@ with open(sys.argv[1], "w") as fh:
 """
 
 
-def run(args: list[str], cache: Path, out: Path) -> dict:
-    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "MPLBACKEND": "Agg"}
+def run(args: list[str], cache: Path, out: Path, warm_up: bool = True) -> dict:
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "MPLBACKEND": "Agg",
+           "DEM_WARM_UP": "1" if warm_up else "0"}
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-c", CHILD, str(out), *args], env=env, check=True,
                    stdout=subprocess.DEVNULL)
@@ -91,6 +93,8 @@ def main() -> int:
                    help="the dem command line to time")
     p.add_argument("--json", default=None, help="write the results as JSON here")
     p.add_argument("--top", type=int, default=25, help="kernels to list")
+    p.add_argument("--no-warm-up", action="store_true",
+                   help="compile every kernel in the command (DEM_WARM_UP=0): the full table")
     p.add_argument("--numba-cache", default=None,
                    help="an empty folder for numba's cache, kept afterwards (default: a temp one)")
     a = p.parse_args()
@@ -101,8 +105,8 @@ def main() -> int:
         if "compress" in args and "--cache" not in args:
             args += ["--cache", str(tmp / "specimens")]  # the cold run packs, as a new user's
         cache = Path(a.numba_cache) if a.numba_cache else tmp / "numba"
-        cold = run(args, cache, tmp / "cold.json")
-        warm = run(args, cache, tmp / "warm.json")
+        cold = run(args, cache, tmp / "cold.json", not a.no_warm_up)
+        warm = run(args, cache, tmp / "warm.json", not a.no_warm_up)
     rows = table(cold, a.top)
     total = sum(r["seconds"] for r in table(cold, 0))
     total_cpu = sum(r["cpu_s"] for r in table(cold, 0))

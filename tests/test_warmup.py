@@ -36,6 +36,7 @@ class _Proc:
 
 
 def test_meanwhile_starts_the_warm_up_and_waits(monkeypatch):
+    monkeypatch.delenv("DEM_WARM_UP", raising=False)
     monkeypatch.setattr(warmup.subprocess, "Popen", _Proc)
     monkeypatch.setattr(warmup.os, "cpu_count", lambda: 2)
     with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):
@@ -43,6 +44,11 @@ def test_meanwhile_starts_the_warm_up_and_waits(monkeypatch):
         assert not _Proc.last.waited
     assert _Proc.last.waited
     _Proc.last = None
+    monkeypatch.setenv("DEM_WARM_UP", "0")  # turned off: the packing alone
+    with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):
+        pass
+    assert _Proc.last is None
+    monkeypatch.delenv("DEM_WARM_UP")
     monkeypatch.setattr(warmup.os, "cpu_count", lambda: 1)  # one core: the packing alone
     with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):
         pass

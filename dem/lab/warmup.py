@@ -7,7 +7,7 @@ lattice of as many spheres in the same mould, so that every stage picks the same
 or parallel variant), runs a few steps and so compiles those kernels into numba's disk
 cache, which the main process then loads instead of compiling. Nothing of the stand-in
 reaches the results; if the warm-up fails or is slow, the main process compiles what is
-missing itself.
+missing itself. ``DEM_WARM_UP=0`` in the environment turns it off.
 """
 
 from __future__ import annotations
@@ -29,8 +29,8 @@ WAIT_S = 300.0
 def crush_kernels_meanwhile(diameter: float, height: float, dt: float) -> Iterator[None]:
     """Run the body (the packing) while a second process compiles the kernels of the crush
     of a ``diameter`` x ``height`` (m) cylinder at time step ``dt`` (s); on leaving, wait
-    for it. Runs the body alone on a single core."""
-    if (os.cpu_count() or 1) < 2:
+    for it. Runs the body alone on a single core or with ``DEM_WARM_UP=0``."""
+    if (os.cpu_count() or 1) < 2 or os.environ.get("DEM_WARM_UP") == "0":
         yield
         return
     proc = subprocess.Popen([sys.executable, "-m", "dem.lab.warmup", repr(diameter),

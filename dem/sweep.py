@@ -50,8 +50,13 @@ def _init_worker(threads: int) -> None:
     numba.set_num_threads(threads)
 
 
-def _call(func: Callable, case: dict) -> dict:
-    """Run one case; never raises: failures come back as a row with their error."""
+def _call(func: Callable, case: dict, threads: int | None = None) -> dict:
+    """Run one case on ``threads`` numba threads (None: as set); never raises: failures
+    come back as a row with their error. numba's thread count belongs to the calling
+    thread, so it is set here, in the thread that runs the case (a Dask worker runs its
+    tasks in threads of its own)."""
+    if threads is not None:
+        _init_worker(threads)
     t0 = time.perf_counter()
     row = dict(case)
     try:
@@ -111,9 +116,9 @@ def run_sweep(func: Callable, cases: Iterable[Mapping], *, scheduler=None,
                 done(k, _call(func, case))
         else:
             ctx = mp.get_context("spawn")  # numba and threads do not survive fork well
-            with ProcessPoolExecutor(n, mp_context=ctx, initializer=_init_worker,
-                                     initargs=(threads_per_run,)) as pool:
-                futs = {pool.submit(_call, func, case): k for k, case in enumerate(todo)}
+            with ProcessPoolExecutor(n, mp_context=ctx) as pool:
+                futs = {pool.submit(_call, func, case, threads_per_run): k
+                        for k, case in enumerate(todo)}
                 for fut in as_completed(futs):
                     k = futs[fut]
                     try:
@@ -137,8 +142,7 @@ def _run_dask(func, todo, scheduler, threads, done) -> None:
     own = not isinstance(scheduler, Client)
     client = Client(scheduler) if own else scheduler
     try:
-        client.run(_init_worker, threads)
-        futs = [client.submit(_call, func, case, pure=False) for case in todo]
+        futs = [client.submit(_call, func, case, threads, pure=False) for case in todo]
         index = {f.key: k for k, f in enumerate(futs)}
         for fut in dask_completed(futs):
             k = index[fut.key]

@@ -9,7 +9,7 @@ import pytest
 from dem.sweep import grid, one_at_a_time, run_sweep
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _sweep_funcs import square  # noqa: E402
+from _sweep_funcs import numba_threads, square  # noqa: E402
 
 
 def test_case_builders():
@@ -42,3 +42,21 @@ def test_dask_local_cluster():
                          scheduler=cluster.scheduler_address)
     assert [r.get("y") for r in rows] == [1.0, None, 9.0]
     assert rows[1]["status"].startswith("ValueError")
+
+
+@pytest.mark.parametrize("engine", ["pool", "dask"])
+def test_each_case_runs_on_threads_per_run(engine):
+    """numba's thread count belongs to the thread that runs a case (a Dask worker runs
+    its tasks in threads of its own): both engines set it there."""
+    want = 1  # the default is every core: on two or more, a case that missed it shows
+    cases = grid(x=[1.0, 2.0])
+    if engine == "pool":
+        rows = run_sweep(numba_threads, cases, processes=2, threads_per_run=want)
+    else:
+        distributed = pytest.importorskip("distributed", reason="optional group dem[dist]")
+        with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                                      dashboard_address=None) as cluster:
+            rows = run_sweep(numba_threads, cases, scheduler=cluster.scheduler_address,
+                             threads_per_run=want)
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    assert [r["threads"] for r in rows] == [want, want]

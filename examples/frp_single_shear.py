@@ -1,6 +1,7 @@
 """FRP-to-concrete near-end supported single-shear test (thesis Section 7.2.3, Fig 7.16).
 
     python examples/frp_single_shear.py [--quick] [--speed M_PER_S] [--max-slip M] [--out DIR]
+    python examples/frp_single_shear.py --quick --sensitivity   # what sets the peak
 
 A concrete block of bonded spheres (the thesis' radii, 1.28-3.02 mm, case G bonds) with
 an FRP strip of bonded spheres (one layer of 1 mm spheres on a square lattice) lying
@@ -248,11 +249,14 @@ def depth_profile(broken: dict[str, np.ndarray], height: float, step: float = 5e
 
 def run(quick: bool = False, out: str | Path = "runs/frp_single_shear", *,
         speed: float | None = None, max_slip: float = 1.5e-3, progress=print,
-        plots: bool = True) -> ShearResult:
-    """Build and run the test; write the CSV and the figures into ``out``."""
+        plots: bool = True, material: dict | None = None,
+        bonds: Bonds | None = None) -> ShearResult:
+    """Build and run the test; write the CSV and the figures into ``out``. ``material``
+    changes the concrete's parameters (:class:`~dem.lab.BondedMaterial` fields),
+    ``bonds`` replaces the FRP and adhesive bonds' (:class:`Bonds`)."""
     geo = Geometry.quick() if quick else Geometry()
-    bonds = Bonds()
-    mat = BondedMaterial.reference(dt=2e-7)
+    bonds = bonds or Bonds()
+    mat = BondedMaterial.reference(dt=2e-7, **(material or {}))
     speed = speed or 0.1
     test = SingleShear(geo, bonds, mat, speed=speed, cache=default_cache())
     sim = test.sim
@@ -378,6 +382,41 @@ def plot_damage(test: SingleShear, broken: dict[str, np.ndarray],
     plt.close(fig)
 
 
+def sensitivity(quick: bool = True, out: str | Path = "runs/frp_single_shear") -> list[dict]:
+    """What sets the peak: the test with one input changed at a time (particle friction
+    off; the strip's rigidity halved; the concrete bonds' tensile and shear strengths
+    halved; the adhesive given the concrete bond's strengths), each beside Chen and
+    Teng's load and the interfacial fracture energy a peak implies,
+    ``G_f = (P / b_p)^2 / (2 E_p t_p)``. Writes ``sensitivity.csv`` into ``out``."""
+    ref = BondedMaterial.reference()
+    variants = {"as above": ({}, Bonds()),
+                "particle friction 0": ({"mu_pp": 0.0}, Bonds()),
+                "strip rigidity E_p t_p halved": ({}, Bonds(E_frp=0.5 * Bonds().E_frp)),
+                "concrete S_T and S_S halved": ({"S_T": 0.5 * ref.S_T, "S_S": 0.5 * ref.S_S},
+                                                Bonds()),
+                "adhesive with the concrete bond's strengths": (
+                    {}, Bonds(S_adh=(ref.S_C, ref.S_T, ref.S_S), cov_adh=ref.cov_T))}
+    rows = []
+    for name, (material, bonds) in variants.items():
+        res = run(quick, Path(out) / "sensitivity", progress=None, plots=False,
+                  material=material, bonds=bonds)
+        rows.append({"variant": name, "peak_kN": res.peak / 1e3,
+                     "chen_teng_kN": res.chen_teng.P_u / 1e3,
+                     "ratio": res.peak / res.chen_teng.P_u,
+                     "G_f_N_per_mm": (res.peak / res.info["b_p"]) ** 2 / (2 * res.rigidity)
+                     / 1e3,
+                     "slip_at_peak_mm": 1e3 * float(res.rows["slip_m"][res.peak_index]),
+                     **{f"share {k}": v for k, v in res.shares.items()}})
+        print(f"{name:<46} peak {rows[-1]['peak_kN']:6.2f} kN  Chen-Teng "
+              f"{rows[-1]['chen_teng_kN']:5.2f} kN  ratio {rows[-1]['ratio']:5.2f}  G_f "
+              f"{rows[-1]['G_f_N_per_mm']:5.2f} N/mm", flush=True)
+    with open(Path(out) / "sensitivity.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    return rows
+
+
 def report(res: ShearResult) -> str:
     ct = res.chen_teng
     r = res.rows
@@ -408,7 +447,12 @@ if __name__ == "__main__":
     ap.add_argument("--out", default="runs/frp_single_shear")
     ap.add_argument("--speed", type=float, default=None, help="pull speed (m/s)")
     ap.add_argument("--max-slip", type=float, default=1.5e-3, help="stop at this slip (m)")
+    ap.add_argument("--sensitivity", action="store_true",
+                    help="one input changed at a time: what sets the peak")
     a = ap.parse_args()
+    if a.sensitivity:
+        sensitivity(a.quick, a.out)
+        raise SystemExit(0)
     res = run(a.quick, a.out, speed=a.speed, max_slip=a.max_slip)
     print(report(res))
     print(f"outputs: {a.out}/load_slip.csv, load_slip.png, damage.png")

@@ -38,7 +38,7 @@ class _Proc:
 def test_meanwhile_starts_the_warm_up_and_waits(monkeypatch):
     monkeypatch.delenv("DEM_WARM_UP", raising=False)
     monkeypatch.setattr(warmup.subprocess, "Popen", _Proc)
-    monkeypatch.setattr(warmup.os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(warmup.nb, "get_num_threads", lambda: 2)
     with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):
         assert _Proc.last.args[1:3] == ["-m", "dem.lab.warmup"]
         assert not _Proc.last.waited
@@ -49,7 +49,7 @@ def test_meanwhile_starts_the_warm_up_and_waits(monkeypatch):
         pass
     assert _Proc.last is None
     monkeypatch.delenv("DEM_WARM_UP")
-    monkeypatch.setattr(warmup.os, "cpu_count", lambda: 1)  # one core: the packing alone
+    monkeypatch.setattr(warmup.nb, "get_num_threads", lambda: 1)  # one thread: packing alone
     with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):
         pass
     assert _Proc.last is None

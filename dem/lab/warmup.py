@@ -19,6 +19,7 @@ import subprocess
 import sys
 from collections.abc import Iterator
 
+import numba as nb
 import numpy as np
 
 #: the longest wait (s) for the warm-up once the packing is done
@@ -29,8 +30,9 @@ WAIT_S = 300.0
 def crush_kernels_meanwhile(diameter: float, height: float, dt: float) -> Iterator[None]:
     """Run the body (the packing) while a second process compiles the kernels of the crush
     of a ``diameter`` x ``height`` (m) cylinder at time step ``dt`` (s); on leaving, wait
-    for it. Runs the body alone on a single core or with ``DEM_WARM_UP=0``."""
-    if (os.cpu_count() or 1) < 2 or os.environ.get("DEM_WARM_UP") == "0":
+    for it. Runs the body alone where numba has one thread (one core, or ``--threads 1``)
+    or with ``DEM_WARM_UP=0``."""
+    if nb.get_num_threads() < 2 or os.environ.get("DEM_WARM_UP") == "0":
         yield
         return
     proc = subprocess.Popen([sys.executable, "-m", "dem.lab.warmup", repr(diameter),

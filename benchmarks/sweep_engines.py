@@ -52,6 +52,7 @@ def compare(cases: int, steps: int, workers: int = 2) -> dict:
     from dem.sweep import run_sweep
 
     small_cylinder(seed=1, cache=default_cache())  # packed (or found) before any timing
+    load_before = list(os.getloadavg())
     todo = [{"seed": s, "steps": steps} for s in range(1, cases + 1)]
     t = time.perf_counter()
     pool = run_sweep(crush, todo, processes=workers)
@@ -63,7 +64,7 @@ def compare(cases: int, steps: int, workers: int = 2) -> dict:
     dask_wall = time.perf_counter() - t
     same = all(a["stress_MPa"] == b["stress_MPa"] for a, b in zip(pool, dask))
     return {"cases": cases, "steps": steps, "workers": workers, "cores": os.cpu_count(),
-            "load_before": list(os.getloadavg()),
+            "load_before": load_before, "load_after": list(os.getloadavg()),
             "process_pool": _summary(pool, pool_wall, workers),
             "dask_local_cluster": _summary(dask, dask_wall, workers),
             "dask_over_pool": dask_wall / pool_wall, "results_identical": same}
@@ -74,9 +75,7 @@ def main(argv=None) -> int:
     ap.add_argument("--cases", type=int, default=6)
     ap.add_argument("--steps", type=int, default=20_000)
     a = ap.parse_args(argv)
-    r = compare(a.cases, a.steps)
-    r["load_after"] = list(os.getloadavg())
-    print(json.dumps(r, indent=1))
+    print(json.dumps(compare(a.cases, a.steps), indent=1))
     return 0
 
 

@@ -185,12 +185,25 @@ def compare_trees(old: str, diameter: float, seed: int = 1, threads: int = 2,
             "same_packing": best["old"]["digest"] == best["now"]["digest"]}
 
 
+def main(argv=None) -> int:
+    import argparse
+
+    ap = argparse.ArgumentParser(description="one pack part by part, or two trees' packs")
+    ap.add_argument("which", help="now, before (one pack, part by part) or compare")
+    ap.add_argument("args", nargs="+", help="DIAMETER_M, or OLD_TREE DIAMETER_M for compare")
+    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=1)
+    a = ap.parse_args(argv)
+    if a.which == "compare":
+        out = compare_trees(a.args[0], float(a.args[1]), a.seed, a.threads, a.rounds)
+    else:
+        out = profile(a.which, float(a.args[0]), a.seed)
+    print(json.dumps(out, indent=1))
+    return 0
+
+
 if __name__ == "__main__":
     # python -m benchmarks.packing now|before DIAMETER_M: one pack, part by part
-    # python -m benchmarks.packing compare OLD_TREE DIAMETER_M [ROUNDS]: trees side by side
-    if sys.argv[1] == "compare":
-        rounds = int(sys.argv[4]) if len(sys.argv) > 4 else 2
-        print(json.dumps(compare_trees(sys.argv[2], float(sys.argv[3]), rounds=rounds),
-                         indent=1))
-    else:
-        print(json.dumps(profile(sys.argv[1], float(sys.argv[2])), indent=1))
+    # python -m benchmarks.packing compare OLD_TREE DIAMETER_M [--threads 2 --seed 1]
+    raise SystemExit(main())

@@ -35,6 +35,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=2, help="dem compress runs (the first cold)")
     ap.add_argument("--no-pip-cache", action="store_true")
+    ap.add_argument("--pip-no-compile", action="store_true",
+                    help="pip install --no-compile (no byte-compiling of what it installs)")
     a = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -49,13 +51,15 @@ def main(argv=None) -> int:
         load0 = os.getloadavg()[0]
         t_clone = _timed(["git", "clone", "-q", str(ROOT), str(clone)], tmp, env)
         t_venv = _timed([sys.executable, "-m", "venv", ".venv"], clone, env)
-        t_pip = _timed([".venv/bin/pip", "install", "-q", "-e", "."], clone, env)
+        no_compile = ["--no-compile"] if a.pip_no_compile else []
+        t_pip = _timed([".venv/bin/pip", "install", "-q", *no_compile, "-e", "."], clone, env)
         for k in range(a.runs):
             t_run = _timed([".venv/bin/dem", "compress"], clone, env)
             row = {"run": k + 1, "dem_compress_s": round(t_run, 1), "load_before": load0,
                    "load_after": os.getloadavg()[0], "cores": os.cpu_count()}
             if k == 0:
                 row.update(clone_s=round(t_clone, 1), venv_s=round(t_venv, 1),
+                           pip_no_compile=a.pip_no_compile,
                            pip_install_s=round(t_pip, 1),
                            total_s=round(t_clone + t_venv + t_pip + t_run, 1))
             print(json.dumps(row), flush=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -33,14 +34,15 @@ def rayleigh_time_step(radius, density, shear_modulus, poisson) -> float:
     return float(np.min(np.pi * r * np.sqrt(rho / G) / (0.1631 * nu + 0.8766)))
 
 
-def gershgorin_time_step(sim, chunk: int = 20000) -> float:
+def gershgorin_time_step(sim, chunk: int = 5000) -> float:
     """Guaranteed leapfrog limit ``2 / omega_max`` of the linearised bonded structure.
 
     ``omega_max^2`` is bounded by the largest Gershgorin row sum of
     ``M^-1/2 K M^-1/2`` over free dofs (translations scaled by mass, rotations by
     inertia). This covers a particle with many bonds and the rotational
-    modes, which the single-spring estimate misses. Assembled in chunks of
-    bonds so memory stays bounded.
+    modes, which the single-spring estimate misses. Assembled ``chunk`` bonds at a
+    time, so its memory stays bounded (tens of MB) at any size; a law whose
+    ``stiffness_triplets`` takes no ``bonds`` argument is assembled whole.
     """
     st = sim.state
     n = st.n
@@ -51,16 +53,21 @@ def gershgorin_time_step(sim, chunk: int = 20000) -> float:
     rowsum = np.zeros(6 * n)
     any_bond = False
     for law in sim.bond_laws:
-        try:
-            rows, cols, vals = law.stiffness_triplets(st)
-        except NotImplementedError:
-            continue
-        any_bond = True
-        for s in range(0, rows.size, 144 * chunk):
-            r = rows[s:s + 144 * chunk]
-            c = cols[s:s + 144 * chunk]
-            w = np.abs(vals[s:s + 144 * chunk]) * scale[r] * scale[c] * free[c]
-            rowsum += np.bincount(r, weights=w, minlength=6 * n)
+        sliced = "bonds" in inspect.signature(law.stiffness_triplets).parameters
+        slices = ([np.arange(s, min(s + chunk, law.n_bonds)) for s in
+                   range(0, law.n_bonds, chunk)] if sliced else [None])
+        for bonds in slices:
+            try:
+                rows, cols, vals = (law.stiffness_triplets(st, bonds=bonds) if sliced
+                                    else law.stiffness_triplets(st))
+            except NotImplementedError:
+                break
+            any_bond = True
+            for s in range(0, rows.size, 144 * chunk):
+                r = rows[s:s + 144 * chunk]
+                c = cols[s:s + 144 * chunk]
+                w = np.abs(vals[s:s + 144 * chunk]) * scale[r] * scale[c] * free[c]
+                rowsum += np.bincount(r, weights=w, minlength=6 * n)
     if not any_bond:
         return np.inf
     lam = float(np.max(rowsum[free])) if free.any() else 0.0

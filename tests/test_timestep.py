@@ -75,3 +75,34 @@ def test_automatic_step_is_safety_times_critical():
     sim, _ = _scene(40e9, dt_safety=0.05)  # the thesis' xi
     assert sim.dt == pytest.approx(0.05 * sim.time_step_estimate().critical, rel=1e-12)
     sim.run(5)
+
+
+@pytest.mark.parametrize("make", [lambda: TimoshenkoBond(E=35e9, nu=0.2),
+                                  lambda: dem.ParallelBond(1.75e13, 0.7e13, radius=R)],
+                         ids=["tbbm (analytic tangent)", "parallel bond (numerical)"])
+def test_gershgorin_bound_assembled_a_slice_at_a_time_is_the_whole_one(make):
+    """The structural bound is assembled a few bonds at a time (bounded memory at any
+    size): slices of 1, 7 and 5,000 bonds give the bound of the whole, and a slice of the
+    triplets is the whole's entries of those bonds; a broken bond drops out of a slice."""
+    from dem.structures import plate_grid
+    from dem.timestep import gershgorin_time_step
+
+    s = plate_grid(8 * R, 6 * R, 4, 3)
+    st = dem.ParticleState(s.positions, radius=R, density=RHO)
+    sim = dem.Simulation(st)
+    b = sim.add_bonds(np.concatenate([s.bonds["x"][0], s.bonds["y"][0]]),
+                      np.concatenate([s.bonds["x"][1], s.bonds["y"][1]]), make())
+    st.pos += 1e-6 * R * np.random.default_rng(0).standard_normal(st.pos.shape)
+    whole = gershgorin_time_step(sim, chunk=10**6)
+    assert 0 < whole < np.inf
+    for chunk in (1, 7, 5000):
+        assert gershgorin_time_step(sim, chunk=chunk) == pytest.approx(whole, rel=1e-12)
+    rows, cols, vals = b.stiffness_triplets(st)
+    some = np.array([2, 5, 11])
+    r, c, v = b.stiffness_triplets(st, bonds=some)
+    assert np.array_equal(r, rows.reshape(-1, 144)[some].ravel())
+    assert np.array_equal(c, cols.reshape(-1, 144)[some].ravel())
+    assert np.allclose(v, vals.reshape(-1, 144)[some].ravel(), rtol=1e-9, atol=0)
+    b.intact[5] = False
+    r, _, _ = b.stiffness_triplets(st, bonds=some)
+    assert r.size == 2 * 144

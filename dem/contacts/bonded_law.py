@@ -286,17 +286,27 @@ class BondedLaw:
         that accumulates computes them when asked; the default returns ``out``."""
         return self.out
 
+    def intact_among(self, bonds: np.ndarray | None = None) -> np.ndarray:
+        """The intact bonds among ``bonds`` (indices of this law's bonds; all of them when
+        None), in the order given."""
+        if bonds is None:
+            return np.flatnonzero(self.intact)
+        bonds = np.asarray(bonds, np.int64)
+        return bonds[self.intact[bonds]]
+
     # ------------------------------------------------------------------ capabilities
-    def stiffness_triplets(self, state):
+    def stiffness_triplets(self, state, bonds: np.ndarray | None = None):
         """Global tangent stiffness entries ``(rows, cols, values)`` over dofs ``6 p + k``
-        of the intact bonds, about the current configuration and history.
+        of the intact bonds (of ``bonds``, indices of this law's bonds, when given: the
+        Gershgorin bound assembles a large structure a slice at a time), about the current
+        configuration and history.
 
         The default differentiates the kernel numerically (central differences of the
         loads over each of a bond's 12 dofs, each bond on its own copy of its two
         particles, breakage off); a law with an analytic tangent overrides it."""
         if self.kernel() is None:
             raise NotImplementedError(f"{type(self).__name__} has no tangent stiffness")
-        keep = np.flatnonzero(self.intact)
+        keep = self.intact_among(bonds)
         nk = keep.size
         ke = self._element_stiffness(state, keep)  # (nk, 12, 12): d(load)/d(dof), negated
         dofs = np.empty((nk, 12), np.int64)
@@ -459,3 +469,4 @@ def check_no_duplicates(i: np.ndarray, j: np.ndarray, n: int) -> None:
         k0, k1 = int(order[same[0]]), int(order[same[0] + 1])
         raise InputError(f"bonds {k0} and {k1} both join particles {i[k0]} and {j[k0]} "
                          f"({same.size} duplicate pair(s)); give each pair once")
+

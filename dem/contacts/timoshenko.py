@@ -398,12 +398,12 @@ class TimoshenkoBond(BondedLaw):
         return np.max(np.column_stack([s[:, 1] / strength[:, 0], s[:, 0] / strength[:, 1],
                                        s[:, 2] / strength[:, 2]]), axis=1)
 
-    def stiffness_triplets(self, state):
+    def stiffness_triplets(self, state, bonds: np.ndarray | None = None):
         from ..quaternion import quat_to_matrix
 
-        keep = np.flatnonzero(self.intact)
+        keep = self.intact_among(bonds)
         rmat = quat_to_matrix(self.qframe[keep] if self.formulation == "incremental"
-                              else _frames_now(self, state)[keep])
+                              else _frames_now(self, state, keep))
         rows = np.empty(144 * keep.size, np.int64)
         cols = np.empty_like(rows)
         vals = np.empty(144 * keep.size)
@@ -486,11 +486,13 @@ class TimoshenkoBond(BondedLaw):
                          np.min(2 * np.sqrt(inertia[live] / kr[live]))))
 
 
-def _frames_now(law: TimoshenkoBond, state) -> np.ndarray:
-    """Current bond frames of a co-rotational law for linearisation (initial frame, rotated
-    with the mean end rotation); at the reference configuration this is the initial frame."""
-    q = np.empty((law.n_bonds, 4))
-    mean_frames(law.i, law.j, state.pos, state.quat, law.qea, law.qeb, q)
+def _frames_now(law: TimoshenkoBond, state, bonds: np.ndarray) -> np.ndarray:
+    """Current frames of the ``bonds`` of a co-rotational law for linearisation (initial
+    frame, rotated with the mean end rotation); at the reference configuration this is the
+    initial frame."""
+    q = np.empty((bonds.size, 4))
+    mean_frames(law.i[bonds], law.j[bonds], state.pos, state.quat,
+                np.ascontiguousarray(law.qea[bonds]), np.ascontiguousarray(law.qeb[bonds]), q)
     return q
 
 

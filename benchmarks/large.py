@@ -15,6 +15,7 @@ the bulk properties (f_c, eps_c, E_c(0.4), nu(0.4), broken bonds).
 
     python -m benchmarks.large                 # both specimens (about half an hour)
     python -m benchmarks.large --only 200      # the large one alone
+    python -m benchmarks.large --tiled-memory [OLD_TREE]   # peak memory only, no packing
     python -m benchmarks.run --only large      # the same, into benchmarks/results.*
 """
 
@@ -117,10 +118,52 @@ def bench_large(quick: bool, diameters: tuple[float, ...] = (0.2, 0.1)) -> dict:
     return out
 
 
+#: run in the child: the thesis-size packing tiled 2 x 2 x 2 (no packing to wait for), the
+#: compression scene built on it and run 100 steps; the peak memory after each
+TILED = r"""
+import json, sys
+import numpy as np
+from benchmarks.memory import peak_mib
+from dem.lab.compression import CompressionTest
+from dem.lab.parameters import BondedMaterial
+from dem.lab.reference import default_cache
+from dem.lab.specimens import reference_cylinder
+from dem.packing import BoxMould
+from dem.packing.base import Packing
+spec = reference_cylinder(seed=1, cache=default_cache())
+shift = [np.array([a * 0.1, b * 0.1, c * 0.2]) for a in (0, 1) for b in (0, 1) for c in (0, 1)]
+pos = np.ascontiguousarray(np.concatenate([spec.positions + s for s in shift]))
+packing = Packing(pos, np.tile(spec.radii, 8), BoxMould.from_size((0.2, 0.2, 0.4)), report=None)
+test = CompressionTest(packing, BondedMaterial.reference(dt=1e-7), area=0.04)
+built = peak_mib()
+test.sim.run(100)
+print(json.dumps({"particles": test.sim.state.n, "bonds": test.n_bonds0,
+                  "peak_after_build_MiB": built, "peak_after_100_steps_MiB": peak_mib()}))
+"""
+
+
+def tiled_memory(tree: str | None = None) -> dict:
+    """Peak memory of the compression scene on the thesis-size packing tiled 2 x 2 x 2
+    (about the 200 x 400 mm cylinder's particles and bonds, without packing it), in a
+    fresh process of this tree or of source tree ``tree``."""
+    root = str(Path(tree).resolve()) if tree else str(HERE.parent)
+    env = dict(os.environ, NUMBA_NUM_THREADS="1", PYTHONPATH=root)
+    p = subprocess.run([sys.executable, "-c", TILED], stdout=subprocess.PIPE, text=True,
+                       cwd=root, env=env, check=True)
+    return {"tree": root, **json.loads(p.stdout.splitlines()[-1])}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--only", choices=("100", "200"), help="one specimen (its diameter, mm)")
+    ap.add_argument("--tiled-memory", nargs="*", metavar="TREE",
+                    help="only the peak memory of the 2 x 2 x 2 tiled thesis packing, in this "
+                         "tree and in each source TREE given")
     a = ap.parse_args(argv)
+    if a.tiled_memory is not None:
+        for tree in [None, *a.tiled_memory]:
+            print(json.dumps(tiled_memory(tree)), flush=True)
+        return 0
     diameters = {"100": (0.1,), "200": (0.2,), None: (0.2, 0.1)}[a.only]
     print(json.dumps(bench_large(False, diameters), indent=1))
     return 0

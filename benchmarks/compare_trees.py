@@ -15,11 +15,10 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import subprocess
-import sys
 import tempfile
 from pathlib import Path
+
+from benchmarks.child import child_json
 
 HERE = Path(__file__).resolve().parent
 
@@ -50,15 +49,10 @@ print(json.dumps({{"ms_per_step": 1e3 * best, "n": int(sim.state.n),
 
 def probe(tree: Path, scene: str, threads: int, steps: int, specimen: str,
           reference: str = "") -> dict:
-    env = dict(os.environ, PYTHONPATH=str(tree),
-               NUMBA_CACHE_DIR=str(tree / ".numba_cache"))
     code = PROBE.format(threads=threads, scene=scene, steps=steps, specimen=specimen,
                         reference=reference)
-    p = subprocess.run([sys.executable, "-c", code], cwd=tree, env=env, capture_output=True,
-                       text=True, timeout=1800)
-    if p.returncode:
-        raise RuntimeError(f"{tree}: {p.stderr[-2000:]}")
-    return json.loads(p.stdout.strip().splitlines()[-1])
+    return child_json(code, tree=tree, env={"NUMBA_CACHE_DIR": str(tree / ".numba_cache")},
+                      timeout=1800)
 
 
 def main(argv=None) -> int:

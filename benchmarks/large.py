@@ -146,11 +146,10 @@ def tiled_memory(tree: str | None = None) -> dict:
     """Peak memory of the compression scene on the thesis-size packing tiled 2 x 2 x 2
     (about the 200 x 400 mm cylinder's particles and bonds, without packing it), in a
     fresh process of this tree or of source tree ``tree``."""
+    from benchmarks.child import child_json
+
     root = str(Path(tree).resolve()) if tree else str(HERE.parent)
-    env = dict(os.environ, NUMBA_NUM_THREADS="1", PYTHONPATH=root)
-    p = subprocess.run([sys.executable, "-c", TILED], stdout=subprocess.PIPE, text=True,
-                       cwd=root, env=env, check=True)
-    return {"tree": root, **json.loads(p.stdout.splitlines()[-1])}
+    return {"tree": root, **child_json(TILED, tree=root, env={"NUMBA_NUM_THREADS": "1"})}
 
 
 def main(argv=None) -> int:

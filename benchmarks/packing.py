@@ -18,8 +18,9 @@ from __future__ import annotations
 import json
 import os
 import subprocess
-import sys
 from pathlib import Path
+
+from benchmarks.child import child_json
 
 HERE = Path(__file__).parent
 
@@ -49,19 +50,15 @@ print(json.dumps({"particles": p.n, "wall_s": wall, "cpu_s": cpu,
 
 def _pack(which: str, diameter: float, seed: int, threads: int, timeout: float) -> dict:
     """One pack in a fresh process; its JSON line, or why there is none."""
-    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
     head = {"packer": which, "diameter_mm": round(1e3 * diameter), "seed": seed,
             "threads": threads}
     try:
-        p = subprocess.run([sys.executable, "-c", _CHILD, which, str(diameter), str(seed)],
-                           capture_output=True, text=True, timeout=timeout, cwd=HERE.parent,
-                           env=env)
+        r = child_json(_CHILD, (which, diameter, seed), env={"NUMBA_NUM_THREADS": str(threads)},
+                       timeout=timeout)
     except subprocess.TimeoutExpired:
         return {**head, "skipped": f"over {timeout:.0f} s"}
-    line = [x for x in p.stdout.splitlines() if x.startswith("{")]
-    if not line:
-        return {**head, "skipped": p.stderr[-600:]}
-    r = json.loads(line[-1])
+    except RuntimeError as exc:
+        return {**head, "skipped": str(exc)[-600:]}
     r["particles_per_s"] = r["particles"] / r["wall_s"]
     print("packing", json.dumps({**head, **r}), flush=True)  # progress, row by row
     return {**head, **r}
@@ -165,22 +162,18 @@ def compare_trees(old: str, diameter: float, seed: int = 1, threads: int = 2,
     processes (``PYTHONPATH`` set to its tree), alternated over ``rounds``, best wall and
     CPU seconds of each, and a digest of the packing (equal digests: the same packing
     bit for bit)."""
-    import os as _os
-
-    trees = {"old": str(Path(old).resolve()), "now": str(HERE.parent)}
+    trees = {"old": old, "now": None}
     best: dict = {}
     for _ in range(rounds):
         for name, tree in trees.items():
-            env = dict(_os.environ, NUMBA_NUM_THREADS=str(threads), PYTHONPATH=tree)
-            p = subprocess.run([sys.executable, "-c", _TREE_CHILD, str(diameter), str(seed)],
-                               capture_output=True, text=True, cwd=tree, env=env, check=True)
-            r = json.loads(p.stdout.splitlines()[-1])
+            r = child_json(_TREE_CHILD, (diameter, seed), tree=tree,
+                           env={"NUMBA_NUM_THREADS": str(threads)})
             print(name, json.dumps(r), flush=True)
             b = best.setdefault(name, r)
             for k in ("wall_s", "cpu_s"):
                 b[k] = min(b[k], r[k])
     return {"diameter_mm": round(1e3 * diameter), "seed": seed, "threads": threads,
-            "rounds": rounds, "load": list(_os.getloadavg()), **best,
+            "rounds": rounds, "load": list(os.getloadavg()), **best,
             "wall_ratio_old_over_now": best["old"]["wall_s"] / best["now"]["wall_s"],
             "same_packing": best["old"]["digest"] == best["now"]["digest"]}
 

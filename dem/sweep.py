@@ -44,7 +44,8 @@ def one_at_a_time(base: Mapping, **values: Iterable) -> list[dict]:
     return out
 
 
-def _init_worker(threads: int) -> None:
+def _set_threads(threads: int) -> None:
+    """numba's thread count for the calling thread."""
     import numba
 
     numba.set_num_threads(threads)
@@ -56,7 +57,7 @@ def _call(func: Callable, case: dict, threads: int | None = None) -> dict:
     thread, so it is set here, in the thread that runs the case (a Dask worker runs its
     tasks in threads of its own)."""
     if threads is not None:
-        _init_worker(threads)
+        _set_threads(threads)
     t0 = time.perf_counter()
     row = dict(case)
     try:

@@ -54,24 +54,28 @@ def gershgorin_time_step(sim, chunk: int = 5000) -> float:
     any_bond = False
     for law in sim.bond_laws:
         sliced = "bonds" in inspect.signature(law.stiffness_triplets).parameters
-        slices = ([np.arange(s, min(s + chunk, law.n_bonds)) for s in
-                   range(0, law.n_bonds, chunk)] if sliced else [None])
-        for bonds in slices:
+        starts = range(0, law.n_bonds, chunk) if sliced else [None]
+        for s in starts:
             try:
-                rows, cols, vals = (law.stiffness_triplets(st, bonds=bonds) if sliced
-                                    else law.stiffness_triplets(st))
+                rows, cols, vals = (law.stiffness_triplets(st) if s is None else
+                                    law.stiffness_triplets(
+                                        st, bonds=np.arange(s, min(s + chunk, law.n_bonds))))
             except NotImplementedError:
                 break
             any_bond = True
-            for s in range(0, rows.size, 144 * chunk):
-                r = rows[s:s + 144 * chunk]
-                c = cols[s:s + 144 * chunk]
-                w = np.abs(vals[s:s + 144 * chunk]) * scale[r] * scale[c] * free[c]
-                rowsum += np.bincount(r, weights=w, minlength=6 * n)
+            _add_row_sums(rowsum, rows, cols, vals, scale, free, 144 * chunk)
     if not any_bond:
         return np.inf
     lam = float(np.max(rowsum[free])) if free.any() else 0.0
     return 2.0 / np.sqrt(lam) if lam > 0 else np.inf
+
+
+def _add_row_sums(rowsum, rows, cols, vals, scale, free, size: int) -> None:
+    """Add the scaled ``|K|`` entries of free columns to ``rowsum``, ``size`` at a time."""
+    for s in range(0, rows.size, size):
+        r, c = rows[s:s + size], cols[s:s + size]
+        w = np.abs(vals[s:s + size]) * scale[r] * scale[c] * free[c]
+        rowsum += np.bincount(r, weights=w, minlength=rowsum.size)
 
 
 def estimate_time_step(sim) -> TimeStepEstimate:

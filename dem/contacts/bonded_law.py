@@ -469,4 +469,3 @@ def check_no_duplicates(i: np.ndarray, j: np.ndarray, n: int) -> None:
         k0, k1 = int(order[same[0]]), int(order[same[0] + 1])
         raise InputError(f"bonds {k0} and {k1} both join particles {i[k0]} and {j[k0]} "
                          f"({same.size} duplicate pair(s)); give each pair once")
-

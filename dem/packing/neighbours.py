@@ -15,6 +15,8 @@ import math
 import numba as nb
 import numpy as np
 
+from ..cell_order import order_by_cell
+
 
 @nb.njit(cache=True)
 def bin_by_cell(pos, lo, h, dims):
@@ -27,17 +29,7 @@ def bin_by_cell(pos, lo, h, dims):
         cy = min(max(int(math.floor((pos[i, 1] - lo[1]) / h)), 0), dims[1] - 1)
         cz = min(max(int(math.floor((pos[i, 2] - lo[2]) / h)), 0), dims[2] - 1)
         cell[i] = (cx * dims[1] + cy) * dims[2] + cz
-    ncell = dims[0] * dims[1] * dims[2]
-    start = np.zeros(ncell + 1, np.int64)
-    for i in range(n):
-        start[cell[i] + 1] += 1
-    for c in range(ncell):
-        start[c + 1] += start[c]
-    fill = start[:ncell].copy()
-    order = np.empty(n, np.int64)
-    for i in range(n):
-        order[fill[cell[i]]] = i
-        fill[cell[i]] += 1
+    order, start = order_by_cell(cell, dims[0] * dims[1] * dims[2])
     return cell, order, start
 
 

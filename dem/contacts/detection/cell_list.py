@@ -13,6 +13,7 @@ import math
 import numba as nb
 import numpy as np
 
+from ...cell_order import order_by_cell
 from ...jit import serial_and_parallel
 from .base import Detector
 
@@ -32,19 +33,7 @@ def bin_particles(pos, lo, cell, dims):
                 c = dims[k] - 1
             coords[p, k] = c
         lin[p] = (coords[p, 0] * dims[1] + coords[p, 1]) * dims[2] + coords[p, 2]
-    ncell = dims[0] * dims[1] * dims[2]
-    start = np.zeros(ncell + 1, np.int64)
-    for p in range(n):
-        start[lin[p] + 1] += 1
-    for c in range(ncell):
-        start[c + 1] += start[c]
-    # a counting sort: the order of a stable argsort of lin (each cell's particles in
-    # ascending index), in O(n) and without compiling numba's mergesort (a second)
-    order = np.empty(n, np.int64)
-    fill = start[:-1].copy()
-    for p in range(n):
-        order[fill[lin[p]]] = p
-        fill[lin[p]] += 1
+    order, start = order_by_cell(lin, dims[0] * dims[1] * dims[2])
     return coords, order, start
 
 

@@ -138,6 +138,16 @@ def test_runner_caches_each_run_and_writes_the_page(tmp_path, monkeypatch):
     # a summary table shows only the studies run: nu_b's row of Table 5.4, no Table 5.9
     assert "| nu_b | up / " in text and "| E_b |" not in text and "Table 5.9" not in text
     assert (tmp_path / "out" / "studies-tiny-size" / "nu_b.png").stat().st_size
+    # the page of everything cached at this size: after running only dt, nu_b stays on it
+    monkeypatch.setattr(studies, "THESIS_SIZE", ("nu_b", "dt"))
+    shown = studies.cached_results("tiny", noise_seeds=2, cache=tmp_path / "c")
+    assert {s.id for s in shown.plan.studies if s.runnable} == {"nu_b", "dt"}
+    assert np.array_equal(shown.series("nu_b", "f_c (MPa)")[1], fc) and not shown.missing
+    empty = studies.cached_results("tiny", noise_seeds=2, cache=tmp_path / "none")
+    assert set(empty.missing) == {"nu_b", "dt"} and not empty.rows
+    text = write_report(empty, tmp_path / "out2").read_text()
+    assert "Not run yet at this size: nu_b, dt (`dem studies --only nu_b,dt --size tiny`)" \
+        in text
 
 
 def test_cli_names_the_bad_input_without_a_traceback(capsys, tmp_path):

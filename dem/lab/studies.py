@@ -364,6 +364,23 @@ def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds
     return StudyResults(p, rows, code, fabric)
 
 
+def cached_results(size: str = "small", *, seeds: int = 1, noise_seeds: int = NOISE_SEEDS,
+                   all_values: bool = False, cache: str | Path | None = None
+                   ) -> StudyResults:
+    """Every study at ``size`` as far as the cache holds it, for the page: a study with
+    no cached run is left out of the plan and named in ``missing``, so a page written
+    after ``--only X`` still carries every study run before."""
+    res = run_studies(None, size, seeds=seeds, noise_seeds=noise_seeds,
+                      all_values=all_values, report_only=True, cache=cache, log=None)
+    p = res.plan
+    have = {sid for sid, runs in p.by_study.items()
+            if any(r in res.rows for value in runs for r in value)}
+    res.missing = [s.id for s in p.studies if s.runnable and s.id not in have]
+    p.studies = [s for s in p.studies if not s.runnable or s.id in have]
+    p.by_study = {sid: runs for sid, runs in p.by_study.items() if sid in have}
+    return res
+
+
 def _cached(p: StudyPlan, cache: Path, code: str, rerun_stale: bool = False
             ) -> tuple[dict[Run, dict], list[Run], int]:
     """The plan's runs found in the cache, those still to run, and how many of the
@@ -406,6 +423,7 @@ class StudyResults:
     rows: dict[Run, dict]
     code: str
     fabric: list[dict] = field(default_factory=list)
+    missing: list[str] = field(default_factory=list)  # studies with no cached run
 
     def stale(self) -> int:
         """Runs whose result came from other model source than this one's."""

@@ -7,10 +7,10 @@
 
 Each run (one compression test) is cached in --cache as soon as it finishes, keyed by its
 inputs and stamped with the model's source code: an interrupted study resumes, and a
-repeated one only writes the page again. Writes --out/thesis-studies.md and one figure per
-study in --out/studies/ (at thesis size: thesis-studies-thesis-size.md and
-studies-thesis-size/). Runs go to a local process pool (one numba thread per run), or to
-a Dask cluster with --scheduler.
+repeated one only writes the page again. Writes --out/thesis-studies.md, with every study
+cached at that size (after --only too), and one figure per study in --out/studies/ (at
+thesis size: thesis-studies-thesis-size.md and studies-thesis-size/). Runs go to a local
+process pool (one numba thread per run), or to a Dask cluster with --scheduler.
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ def main(args: argparse.Namespace) -> int:
         check_range("noise-seeds", args.noise_seeds, 2, 20)
         if args.processes is not None:
             check_range("processes", args.processes, 1, 256)
-        from .studies import EXPENSIVE, THESIS_SIZE, plan, run_studies
+        from .studies import EXPENSIVE, THESIS_SIZE, cached_results, plan, run_studies
         from .studies_report import write_report
         from .thesis_data import thesis_studies
 
@@ -79,7 +79,11 @@ def main(args: argparse.Namespace) -> int:
                           cache=args.cache,
                           processes=args.processes, scheduler=args.scheduler)
         cmd = "dem studies" + (f" --size {args.size}" if args.size != "small" else "")
-        page = write_report(res, args.out, command=cmd + " --out docs")
+        # the page carries every study cached at this size, not only those just run
+        shown = res if not only else cached_results(
+            args.size, seeds=args.seeds, noise_seeds=args.noise_seeds,
+            all_values=args.all_values, cache=args.cache)
+        page = write_report(shown, args.out, command=cmd + " --out docs")
         print(f"studies: {len(res.rows)} runs in {time.perf_counter() - t0:.0f} s; "
               f"wrote {page} and its figures")
         return 0

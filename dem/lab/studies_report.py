@@ -676,6 +676,11 @@ def write_report(res: StudyResults, out: str | Path, *, command: str = "dem stud
                     + (f" ({s['unjudged']} not judged)" if s["unjudged"] else "") + " | "
                     + (f"{s['within']} of {s['gaps']}" if s["gaps"] else "no thesis table")
                     + f" | {_pct(s['max_gap']) if s['gaps'] else '-'} |")
+    if res.missing:
+        only = ",".join(res.missing)
+        flag = f" --size {size}" if size != "small" else ""
+        head.append(f"Not run yet at this size: {', '.join(res.missing)} "
+                    f"(`dem studies --only {only}{flag}`).")
     head.append("")
     page = out / f"thesis-studies{suffix}.md"
     page.write_text("\n".join(head + body) + "\n")

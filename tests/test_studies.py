@@ -91,6 +91,16 @@ def test_plan_shares_the_reference_and_leaves_out_the_expensive_values():
         studies.plan(size="huge")
 
 
+def test_wall_ring_fits_a_ring_that_carries_no_load():
+    from dem.lab.studies_report import wall_ring
+
+    core, t = 40.0, 2.0
+    f = {d: core * (1 - 4 * t / d) for d in (50.0, 100.0)}
+    got_t, got_core = wall_ring(50.0, f[50.0], 100.0, f[100.0])
+    assert got_t == pytest.approx(t, rel=1e-12) and got_core == pytest.approx(core, rel=1e-12)
+    assert wall_ring(100.0, f[100.0], 50.0, f[50.0]) == pytest.approx((got_t, got_core))
+
+
 def _tiny_studies() -> dict[str, ThesisStudy]:
     return {"nu_b": ThesisStudy(id="nu_b", title="Bond Poisson's ratio", section="5.2.2",
                                 parameter="nu_b", unit="", to_si=1.0, reference_value=0.2,

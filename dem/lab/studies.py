@@ -236,6 +236,8 @@ class StudyPlan:
     packings: list[Run] = field(default_factory=list)
     choices: dict[str, list[Run]] = field(default_factory=dict)
     fabric: bool = False  # Table 4.2's three specimens' bond counts (Figs 4.8-4.9)
+    #: the reference runs of the other sizes' packings (the size effect of the gap page)
+    other_sizes: dict[str, list[Run]] = field(default_factory=dict)
 
 
 def _values(study: ThesisStudy, all_values: bool = True) -> list[float]:
@@ -286,6 +288,9 @@ def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
     if with_choices:
         p.choices = {label: [add(make_run(size, k, ch)) for k in range(p.seeds)]
                      for label, ch in CHOICES.items()}
+        if size == "thesis":  # the small specimen's packings: the size effect (cheap)
+            p.other_sizes = {"small": [add(make_run("small", k, {}))
+                                       for k in range(int(noise_seeds))]}
     for s in chosen:
         if not s.runnable:
             continue

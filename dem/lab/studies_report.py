@@ -492,7 +492,7 @@ def _gaps_section(res: StudyResults) -> list[str]:
         return []
     th = thesis_reference()
     size = res.plan.size
-    fc, ec = "f_c (MPa)", "E_c(0.4) (GPa)"
+    fc, ec, nu = "f_c (MPa)", "E_c(0.4) (GPa)", "nu(0.4)"
     rows = []
     packs = [res.rows[r] for r in res.plan.packings if r in res.rows and fc in res.rows[r]]
     sec = [r[ec] for r in packs]
@@ -502,18 +502,27 @@ def _gaps_section(res: StudyResults) -> list[str]:
         rows.append(("plates seating (strain taken up below 0.1 f_c)", "secant E_c(0.4) "
                      "against the chord modulus from 0.1 to 0.4 f_c, mean of "
                      f"{len(packs)} packings ({', '.join(f'{c:.1f}' for c in chord)} GPa)",
-                     "-", _pct(seat)))
+                     "-", _pct(seat), "-"))
         gauge = [r.get("E_c(0.4) gauge (GPa)", float("nan")) for r in packs]
         if np.all(np.isfinite(gauge)):
+            # nu(0.4) is the radial strain over the axial one at 0.4 f_c: read with the
+            # gauge's axial strain it is nu * E_gauge / E_c, so both move by one factor
+            by = float(np.mean(np.array(sec) / np.array(gauge) - 1))
             rows.append(("the strain measure (plate travel, with the end zones)",
                          "E_c(0.4) from a gauge over the middle third against plate travel: "
-                         f"{', '.join(f'{g:.1f}' for g in gauge)} GPa",
-                         "-", _pct(float(np.mean(np.array(sec) / np.array(gauge) - 1)))))
+                         f"{', '.join(f'{g:.1f}' for g in gauge)} GPa; nu(0.4) with the "
+                         "gauge's axial strain: "
+                         + ", ".join(f"{r[nu] * g / e:.3f}" for r, g, e in zip(packs, gauge,
+                                                                              sec)),
+                         "-", _pct(by), _pct(by)))
         _, cov_f = res.noise(fc, packings=True)
         _, cov_e = res.noise(ec, packings=True)
+        _, cov_n = res.noise(nu, packings=True)
         rows.append(("the packing (specimen to specimen)", f"CoV over {len(packs)} packings: "
                      f"E_c(0.4) {', '.join(f'{v:.1f}' for v in sec)} GPa",
-                     f"+/- {100 * cov_f:.1f} %", f"+/- {100 * cov_e:.1f} %"))
+                     f"+/- {100 * cov_f:.1f} %", f"+/- {100 * cov_e:.1f} %",
+                     f"+/- {100 * cov_n:.1f} %"))
+    rows += _size_rows(res, packs)
     bpp = ref.get("bonds_per_particle")
     xs, ys = [], []
     if "eta" in res.plan.by_study:
@@ -528,32 +537,69 @@ def _gaps_section(res: StudyResults) -> list[str]:
         rows.append(("bonds per particle", f"ours {bpp:.2f} against the thesis' "
                      f"{th.get('bonds_per_particle', 9.58):g}; the eta study's slope "
                      f"{slope:.2f} GPa per bond per particle", "-",
-                     _pct(slope * d / ref[ec])))
-    mu0 = make_run(size, 0, {"mu_pg": 0.0})
-    if mu0 in res.rows:
-        rows.append(("plate friction", "mu_pg 0 against 1 (same packing and draw)",
-                     _pct(_pair(res, mu0, ref_run, fc)), _pct(_pair(res, mu0, ref_run, ec))))
-    cap = make_run(size, 0, {"strengths": "capped"})
-    if cap in res.rows:
-        rows.append(("strength draw", "clipped instead of the truncated normal",
-                     _pct(_pair(res, cap, ref_run, fc)), _pct(_pair(res, cap, ref_run, ec))))
-    inc = make_run(size, 0, {"formulation": "incremental"})
-    if inc in res.rows:
-        rows.append(("bond formulation", "the thesis' incremental scheme against the "
-                     "co-rotational one", _pct(_pair(res, inc, ref_run, fc)),
-                     _pct(_pair(res, inc, ref_run, ec))))
+                     _pct(slope * d / ref[ec]), "-"))
+    for label, changes, what in (
+            ("plate friction", {"mu_pg": 0.0}, "mu_pg 0 against 1 (same packing and draw)"),
+            ("strength draw", {"strengths": "capped"},
+             "clipped instead of the truncated normal"),
+            ("bond formulation", {"formulation": "incremental"},
+             "the thesis' incremental scheme against the co-rotational one"),
+            ("time step", {"dt": 2e-7}, "dt 2e-7 s against 1e-7 s"),
+            ("loading rate", {"strain_rate": 0.5}, "strain rate 0.5 /s against 1 /s")):
+        run = make_run(size, 0, changes)
+        if run in res.rows:
+            rows.append((label, what, *(_pct(_pair(res, run, ref_run, k))
+                                        for k in (fc, ec, nu))))
     lines = ["## The reference case against the thesis: the gap and its causes", "",
-             f"Our reference run (packing 1, seed 0) gives f_c {ref[fc]:.2f} MPa and E_c(0.4) "
-             f"{ref[ec]:.2f} GPa against the thesis' {th.get('f_c'):g} MPa and "
-             f"{th.get('E_c'):g} GPa ({_pct(ref[fc] / th['f_c'] - 1)} and "
-             f"{_pct(ref[ec] / th['E_c'] - 1)}), on a {size} specimen. Each candidate cause, "
-             "measured on the same packing and draw where it is a model input:", "",
-             "| cause | measured as | f_c | E_c(0.4) |", "|---|---|---|---|"]
-    lines += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows]
+             f"Our reference run (packing 1, seed 0) gives f_c {ref[fc]:.2f} MPa, E_c(0.4) "
+             f"{ref[ec]:.2f} GPa and nu(0.4) {ref[nu]:.3f} against the thesis' "
+             f"{th.get('f_c'):g} MPa, {th.get('E_c'):g} GPa and {th.get('nu'):g} "
+             f"({_pct(ref[fc] / th['f_c'] - 1)}, {_pct(ref[ec] / th['E_c'] - 1)} and "
+             f"{_pct(ref[nu] / th['nu'] - 1)}), on a {size} specimen. Each candidate cause, "
+             "measured on the same packing and draw where it is a model input (each cell: "
+             "how far it moves our value):", "",
+             "| cause | measured as | f_c | E_c(0.4) | nu(0.4) |", "|---|---|---|---|---|"]
+    lines += [f"| {a} | {b} | {c} | {d} | {e} |" for a, b, c, d, e in rows]
     note = study_notes().get("gaps") if size == "small" else None
     if note:
         lines += ["", f"**Reading it.** {note.strip()}"]
     return lines + [""]
+
+
+def wall_ring(d1: float, f1: float, d2: float, f2: float) -> tuple[float, float]:
+    """The ring at the mould wall that carries no load, fitted to the strength ``f1`` at
+    diameter ``d1`` and ``f2`` at ``d2``: ``f(D) = f_core (1 - 4 t / D)`` (the ring's
+    share of the nominal area, to first order in ``t / D``). Returns ``(t, f_core)``, ``t``
+    in the unit of the diameters."""
+    r = f1 / f2
+    c = (1.0 - r) / (1.0 / d1 - r / d2)  # c = 4 t
+    return c / 4.0, f2 / (1.0 - c / d2)
+
+
+def _size_rows(res: StudyResults, packs: list[dict]) -> list[tuple]:
+    """The size effect beside the reference: the other specimen's packings, and the ring
+    at the mould wall that carrying no load would explain it."""
+    fc = "f_c (MPa)"
+    out = []
+    for other, runs in res.plan.other_sizes.items():
+        rows = [res.rows[r] for r in runs if r in res.rows and fc in res.rows[r]]
+        if not rows or not packs:
+            continue
+        (d1, _), (d2, _) = SIZES[other], SIZES[res.plan.size]
+        f1 = float(np.mean([r[fc] for r in rows]))
+        f2 = float(np.mean([r[fc] for r in packs]))
+        t, core = wall_ring(1e3 * d1, f1, 1e3 * d2, f2)
+        th = thesis_reference()["f_c"]
+        d_th = 1e3 * SIZES["thesis"][0]
+        t_th = d_th / 4.0 * (1.0 - th / core)  # the ring that gives the thesis' f_c
+        out.append((f"specimen size ({1e3 * d1:.0f} against {1e3 * d2:.0f} mm)",
+                    f"f_c {f1:.2f} against {f2:.2f} MPa (means of {len(rows)} and "
+                    f"{len(packs)} packings): as if a ring of {t:.2f} mm at the mould wall "
+                    f"carried no load around a core of {core:.1f} MPa, f(D) = f_core "
+                    f"(1 - 4 t / D); a ring of {t_th:.2f} mm would give the thesis' "
+                    f"{th:g} MPa at {d_th:.0f} mm",
+                    _pct(f1 / f2 - 1), "-", "-"))
+    return out
 
 
 ARROW = {"increasing": "up", "decreasing": "down", "none": "none", "peak": "peak",

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dem.io.plots import _pyplot, _save
+from dem.io.figures import pyplot, save_figure
 from dem.lab import BondedMaterial, StopCriteria, small_cylinder
 from dem.lab.parametric import format_table, parametric_study
 from dem.lab.reference import default_cache
@@ -46,7 +46,7 @@ if __name__ == "__main__":
     print(format_table(rows, cols))
     good = [r for r in rows if r["status"] == "ok"]
     if good:
-        plt = _pyplot()
+        plt = pyplot()
         fig, ax = plt.subplots(figsize=(6.0, 4.0))
         x = np.array([r[a.param] for r in good])
         ax.plot(x, [r["f_c (MPa)"] for r in good], "o-", label="f_c (MPa)")
@@ -60,4 +60,4 @@ if __name__ == "__main__":
         ax.set_xlabel(a.param)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-        print(f"plot: {_save(fig, out / f'parametric_{a.param}.png')}")
+        print(f"plot: {save_figure(fig, out / f'parametric_{a.param}.png')}")

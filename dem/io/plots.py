@@ -19,27 +19,9 @@ import numpy as np
 from ..errors import InputError
 from ..validation import check_positive
 from .colours import MODE_COLOURS
+from .figures import pyplot, save_figure
 
 _MODE_ORDER = ("compression", "tension", "shear", "other")
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path: str | os.PathLike) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130, bbox_inches="tight")
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    return path
 
 
 # --------------------------------------------------------------------------- Eurocode 2
@@ -80,7 +62,7 @@ def plot_stress_strain(strain, stress, path: str | os.PathLike, *, fc: float | N
     if eps.shape != sig.shape or eps.size < 2:
         raise InputError(f"strain and stress need the same length >= 2; got {eps.shape} and "
                          f"{sig.shape}")
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     ax.plot(1e3 * eps, sig / 1e6, color="C0", lw=1.8,
             label=label if travel_strain is None else f"{label}: measured strain "
@@ -113,7 +95,7 @@ def plot_stress_strain(strain, stress, path: str | os.PathLike, *, fc: float | N
     ax.set_xlim(left=0)
     ax.set_ylim(bottom=0)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), fontsize=8)  # off the data
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 # --------------------------------------------------------------------------- bonds
@@ -124,7 +106,7 @@ def plot_broken_bonds(x, counts: Mapping[str, np.ndarray], path: str | os.PathLi
     """Cumulative broken bonds per failure mode (``counts[mode]``) against ``x`` (strain by
     default, shown in per mille); with ``total_bonds`` a second axis gives percent."""
     xv = np.asarray(x, float) * x_scale
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     total = np.zeros_like(xv)
     for k, mode in enumerate(_MODE_ORDER, start=1):
@@ -147,7 +129,7 @@ def plot_broken_bonds(x, counts: Mapping[str, np.ndarray], path: str | os.PathLi
         sec = ax.secondary_yaxis("right", functions=(lambda v: 100.0 * v / total_bonds,
                                                      lambda p: p * total_bonds / 100.0))
         sec.set_ylabel("% of bonds")
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 # --------------------------------------------------------------------------- damage
@@ -175,7 +157,7 @@ def plot_damage_slice(positions, radii, damage, path: str | os.PathLike, *,
     sel = np.abs(pos[:, a] - at) <= half
     if not sel.any():
         raise InputError(f"no particle centre within {half:g} m of {normal} = {at:g}")
-    plt = _pyplot()
+    plt = pyplot()
     from matplotlib.collections import EllipseCollection
 
     fig, ax = plt.subplots(figsize=(5.2, 6.0))
@@ -209,7 +191,7 @@ def plot_damage_slice(positions, radii, damage, path: str | os.PathLike, *,
                       frameon=False)
     fig.colorbar(coll, ax=ax, label="damage 1 - B/B0 (0 intact, 1 every bond broken)",
                  shrink=0.8)
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plane_in_slice(p0: np.ndarray, n: np.ndarray, a: int, u: int, v: int, at: float,
@@ -300,7 +282,7 @@ def plot_series(data: Mapping[str, np.ndarray], path: str | os.PathLike, *,
             panels.append(("zoom", k))
     if not panels:
         raise InputError("series data has no column to plot besides step and time")
-    plt = _pyplot()
+    plt = pyplot()
     fig = plt.figure(figsize=(6.4, 2.3 * len(panels)), layout="constrained")
     axs = fig.subplots(len(panels), 1, squeeze=False)[:, 0]
     time_axes = []
@@ -341,4 +323,4 @@ def plot_series(data: Mapping[str, np.ndarray], path: str | os.PathLike, *,
             ax.sharex(time_axes[0])
     if title:
         fig.suptitle(title)
-    return _save(fig, path)
+    return save_figure(fig, path)

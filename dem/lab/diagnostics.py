@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from .figures import pyplot, save_figure
+from ..io.figures import pyplot, save_figure
 from .measures import BulkProperties
 
 #: Table 4.7's accepted ranges for normal-weight concrete (Section 4.2: Mindess et al.

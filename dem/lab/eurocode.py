@@ -31,9 +31,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..io.figures import pyplot, save_figure
 from ..io.plots import eurocode2_curve, eurocode2_parameters
 from ..validation import check_positive
-from .figures import pyplot, save_figure
 
 CONVENTIONS = ("ec2", "thesis")
 CONSTRUCTIONS = ("thesis", "en1992", "dem")

@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from ..bonding import bond_pairs
+from ..io.figures import pyplot, save_figure
 from .diagnostics import THESIS_BONDS_PER_PARTICLE, bonds_per_particle
-from .figures import pyplot, save_figure
 
 #: contact radius multipliers the bonds are counted at
 ETAS = (1.0, 1.025, 1.05, 1.1, 1.2, 1.3, 1.4, 1.5)

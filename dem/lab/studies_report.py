@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..io.figures import pyplot, save_figure
 from .diagnostics import THESIS_BONDS_PER_PARTICLE as THESIS_BPP
-from .figures import pyplot, save_figure
 from .studies import SIZES, StudyResults
 from .study_trends import agrees, band, shape
 from .thesis_data import ThesisStudy, thesis_reference, thesis_studies

@@ -1,4 +1,4 @@
-"""Matplotlib on the Agg back end and saving a figure, for the laboratory plots."""
+"""Matplotlib on the Agg back end and saving a figure: the one path of every plot."""
 
 from __future__ import annotations
 

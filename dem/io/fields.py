@@ -86,8 +86,15 @@ def headline(sim) -> dict[str, float]:
     """The standard scalar series of a run: kinetic energy (J), fastest particle (m/s),
     intact bonds and broken bonds by mode."""
     _, _, intact, mode = bond_arrays(sim)
+    return headline_of(sim.kinetic_energy(), float(sim.max_speed), intact, mode)
+
+
+def headline_of(kinetic_energy: float, max_speed: float, intact: np.ndarray,
+                mode: np.ndarray) -> dict[str, float]:
+    """:func:`headline` from its parts: kinetic energy (J), fastest particle (m/s), and
+    every bond's intact flag and failure mode."""
     counts = np.bincount(mode.astype(np.int64), minlength=len(BOND_MODES))
-    out = {"kinetic_energy": sim.kinetic_energy(), "max_speed": float(sim.max_speed),
+    out = {"kinetic_energy": float(kinetic_energy), "max_speed": float(max_speed),
            "bonds_intact": int(np.count_nonzero(intact))}
     for k in range(1, len(BOND_MODES)):
         out[f"broken_{BOND_MODES[k]}"] = int(counts[k])

@@ -43,10 +43,8 @@ from .colours import INTACT_COLOUR, MODE_COLOURS, RunningRange, colourise, lut
 from .fields import (
     bond_stresses,
     bond_utilisation,
-    displacement_magnitude,
-    headline,
+    headline_of,
     particle_damage,
-    speed,
     walls,
 )
 
@@ -171,6 +169,8 @@ class RerunRecorder(Recorder):
         self._pending_header: str | None = None
         self._wall_cache: dict[str, np.ndarray] = {}
         self._last_pos: np.ndarray | None = None
+        self._pos0: np.ndarray | None = None  # reference positions of the displacement
+        self._bi = self._bj = np.zeros(0, np.intp)  # every bond's ends, all laws
 
     # ------------------------------------------------------------------ stream
     def _open(self, sim) -> None:
@@ -268,39 +268,83 @@ class RerunRecorder(Recorder):
         self.record_frame(self.capture(sim))
 
     def capture(self, sim, key: bool = False) -> dict:
-        """Everything one frame logs, as arrays copied from ``sim`` now (a held peak frame
-        is written later by :meth:`record_frame`). A ``key`` frame (first, last) always
-        carries the bond lines."""
+        """Everything one frame logs, copied from ``sim`` now; a held peak frame is
+        written later by :meth:`record_frame`. An event schedule captures at every check
+        on a rising curve, so this copies the state and the scalars only; the fields,
+        colours and bond lines are derived when the frame is written. A ``key`` frame
+        (first, last) always carries the bond lines."""
         key = key or self._key_next or self._bond_step < 0
         self._key_next = False
         if self.stream is None:
             self._open(sim)
             self._pending_header = self._header(sim)
         st = sim.state
-        with np.errstate(over="ignore", invalid="ignore"):  # a run blowing up still records
-            frame = {"step": int(sim.step_count), "time": float(sim.time),
-                     "pos": st.pos.astype(np.float32), "n": st.n,
-                     "speed": speed(sim).astype(np.float32),
-                     "displacement": displacement_magnitude(sim).astype(np.float32)}
-            i, j, intact = self._bond_ends(sim)
-            frame["damage"] = particle_damage(st.n, i, j, intact).astype(np.float32)
-            frame["particle_colours"] = self._particle_colours(frame)
-            if sim.bond_laws:
-                full = key or self.bonds_every is None or (
-                    frame["step"] - self._bond_step >= self.bonds_every)
-                frame.update(self._bond_frame(sim, frame["pos"], i, j, intact, full))
-        frame["walls"] = [(name, verts.astype(np.float32), faces)
-                          for name, verts, faces in walls(sim)]
-        frame["headline"] = headline(sim)
+        laws = sim.bond_laws
+        frame = {"step": int(sim.step_count), "time": float(sim.time),
+                 "pos64": st.pos.copy(), "vel": st.vel.copy(), "n": st.n,
+                 "kinetic_energy": sim.kinetic_energy(), "max_speed": float(sim.max_speed)}
+        if laws:
+            if self._bi.size != sum(law.n_bonds for law in laws):
+                self._bi = np.concatenate([law.i for law in laws])
+                self._bj = np.concatenate([law.j for law in laws])
+                self._rb = np.concatenate([getattr(law, "rb", np.full(law.n_bonds, np.nan))
+                                           for law in laws]).astype(np.float32)
+            frame["intact"] = np.concatenate([law.intact for law in laws])
+            frame["mode"] = np.concatenate([law.mode for law in laws]).astype(np.intp)
+            frame["break_step"] = np.concatenate([law.break_step for law in laws])
+            full = key or self.bonds_every is None or (
+                frame["step"] - self._bond_step >= self.bonds_every)
+            if full:  # the stresses are the laws' state now: taken now
+                frame["live"] = np.flatnonzero(frame["intact"])
+                util, stress = bond_values(laws)
+                with np.errstate(over="ignore", invalid="ignore"):  # a run blowing up
+                    frame["utilisation"] = util[frame["live"]].astype(np.float32)
+                    frame["stress"] = stress[frame["live"]].astype(np.float32)
+        with np.errstate(over="ignore", invalid="ignore"):
+            frame["walls"] = [(name, verts.astype(np.float32), faces)
+                              for name, verts, faces in walls(sim)]
         frame["series"] = {name: float(fn(sim)) for name, fn in self.series.items()}
         frame["min_radius"] = float(st.radius.min()) if st.n else 0.0
-        self._last_pos = st.pos.copy()
+        self._last_pos = frame["pos64"]
+        if self._pos0 is None or self._pos0.shape != st.pos0.shape \
+                or not np.array_equal(self._pos0, st.pos0):
+            self._pos0 = st.pos0.copy()
         return frame
+
+    def _derive(self, frame: dict) -> None:
+        """Fill a captured frame with what is computed from its copies: positions as
+        float32, speed, displacement, damage, colours, the headline and the bond lines."""
+        if "pos" in frame:
+            return  # derived already
+        pos64 = frame["pos64"]
+        with np.errstate(over="ignore", invalid="ignore"):  # a run blowing up still records
+            frame["pos"] = pos64.astype(np.float32)
+            frame["speed"] = np.linalg.norm(frame["vel"], axis=1).astype(np.float32)
+            frame["displacement"] = np.linalg.norm(pos64 - self._pos0, axis=1).astype(
+                np.float32)
+        n = frame["n"]
+        if "intact" in frame:
+            intact = frame["intact"]
+            frame["damage"] = particle_damage(n, self._bi, self._bj, intact).astype(
+                np.float32)
+            frame["headline"] = headline_of(frame["kinetic_energy"], frame["max_speed"],
+                                            intact, frame["mode"])
+            if "live" in frame and self.bond_colour != "none":
+                live = frame["live"]
+                frame["strips"] = segments_array(frame["pos"][self._bi[live]],
+                                                 frame["pos"][self._bj[live]])
+                frame["bond_colours"] = self._bond_colours(live, frame)
+        else:
+            frame["damage"] = np.zeros(n, np.float32)
+            frame["headline"] = headline_of(frame["kinetic_energy"], frame["max_speed"],
+                                            np.zeros(0, bool), np.zeros(0, np.int8))
+        frame["particle_colours"] = self._particle_colours(frame)
 
     def record_frame(self, frame: dict) -> None:
         """Log a frame made by :meth:`capture`."""
         import rerun as rr
 
+        self._derive(frame)
         rec = self.stream
         rec.set_time("step", sequence=frame["step"])
         rec.set_time("time", duration=frame["time"])
@@ -353,35 +397,6 @@ class RerunRecorder(Recorder):
         lo, hi = self.range.update(v)
         frame["particle_range"] = (lo, hi)
         return colourise(v, lo, hi)
-
-    def _bond_ends(self, sim) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        laws = sim.bond_laws
-        if not hasattr(self, "_bi") or self._bi.size != sum(law.n_bonds for law in laws):
-            self._bi = np.concatenate([law.i for law in laws]) if laws else np.zeros(0, int)
-            self._bj = np.concatenate([law.j for law in laws]) if laws else np.zeros(0, int)
-        intact = np.concatenate([law.intact for law in laws]) if laws else np.zeros(0, bool)
-        return self._bi, self._bj, intact
-
-    def _bond_frame(self, sim, pos: np.ndarray, i, j, intact, full: bool) -> dict:
-        """Bond part of a frame: the state (intact, mode) of every bond and, in a ``full``
-        frame, the intact bonds with their colours and values."""
-        laws = sim.bond_laws
-        out = {"intact": intact.copy(),
-               "mode": np.concatenate([law.mode for law in laws]).astype(np.intp),
-               "break_step": np.concatenate([law.break_step for law in laws])}
-        if self._rb is None or self._rb.size != intact.size:
-            self._rb = np.concatenate([getattr(law, "rb", np.full(law.n_bonds, np.nan))
-                                       for law in laws]).astype(np.float32)
-        if not full:
-            return out
-        live = np.flatnonzero(intact)
-        util, stress = bond_values(laws)
-        out.update(live=live, utilisation=util[live].astype(np.float32),
-                   stress=stress[live].astype(np.float32))
-        if self.bond_colour != "none":
-            out["strips"] = segments_array(pos[i[live]], pos[j[live]])
-            out["bond_colours"] = self._bond_colours(live, out)
-        return out
 
     def _new_cracks(self, frame: dict) -> np.ndarray:
         """Bonds first seen broken in this frame (cracks are logged in step order)."""

@@ -523,6 +523,7 @@ def _gaps_section(res: StudyResults) -> list[str]:
                      f"+/- {100 * cov_f:.1f} %", f"+/- {100 * cov_e:.1f} %",
                      f"+/- {100 * cov_n:.1f} %"))
     rows += _size_rows(res, packs)
+    bpp_share = float("nan")  # E_c's change with the thesis' bonds per particle
     bpp = ref.get("bonds_per_particle")
     xs, ys = [], []
     if "eta" in res.plan.by_study:
@@ -534,10 +535,10 @@ def _gaps_section(res: StudyResults) -> list[str]:
     if bpp and len(xs) >= 2:
         slope = np.polyfit(xs, ys, 1)[0]
         d = th.get("bonds_per_particle", 9.58) - bpp
+        bpp_share = float(slope * d / ref[ec])
         rows.append(("bonds per particle", f"ours {bpp:.2f} against the thesis' "
                      f"{th.get('bonds_per_particle', 9.58):g}; the eta study's slope "
-                     f"{slope:.2f} GPa per bond per particle", "-",
-                     _pct(slope * d / ref[ec]), "-"))
+                     f"{slope:.2f} GPa per bond per particle", "-", _pct(bpp_share), "-"))
     for label, changes, what in (
             ("plate friction", {"mu_pg": 0.0}, "mu_pg 0 against 1 (same packing and draw)"),
             ("strength draw", {"strengths": "capped"},
@@ -560,10 +561,43 @@ def _gaps_section(res: StudyResults) -> list[str]:
              "how far it moves our value):", "",
              "| cause | measured as | f_c | E_c(0.4) | nu(0.4) |", "|---|---|---|---|---|"]
     lines += [f"| {a} | {b} | {c} | {d} | {e} |" for a, b, c, d, e in rows]
+    lines += _accounted(packs, bpp_share, res)
     note = study_notes().get("gaps") if size == "small" else None
     if note:
         lines += ["", f"**Reading it.** {note.strip()}"]
     return lines + [""]
+
+
+def _accounted(packs: list[dict], bpp_share: float, res: StudyResults) -> list[str]:
+    """What the measured causes leave of the stiffness and Poisson's ratio gaps: our
+    packings read with the middle-third gauge (and, for E_c, the thesis' bonds per
+    particle), against the thesis and the scatter between packings."""
+    ec, nu = "E_c(0.4) (GPa)", "nu(0.4)"
+    gauge = np.array([r.get("E_c(0.4) gauge (GPa)", np.nan) for r in packs], float)
+    if not packs or not np.all(np.isfinite(gauge)):
+        return []
+    th = thesis_reference()
+    sec = np.array([r[ec] for r in packs], float)
+    e_plate, e_gauge = float(sec.mean()), float(gauge.mean())
+    e_all = e_gauge * (1.0 + (bpp_share if np.isfinite(bpp_share) else 0.0))
+    nu_plate = float(np.mean([r[nu] for r in packs]))
+    nu_gauge = float(np.mean([r[nu] * g / e for r, g, e in zip(packs, gauge, sec)]))
+    _, cov_e = res.noise(ec, packings=True)
+    _, cov_n = res.noise(nu, packings=True)
+    with_bpp = (f", and {e_all:.2f} GPa ({_pct(e_all / th['E_c'] - 1)}) with the thesis' "
+                "bonds per particle" if np.isfinite(bpp_share) else "")
+    return ["", f"**What the measured causes leave** (mean of {len(packs)} packings). "
+            f"E_c(0.4): {e_plate:.2f} GPa from plate travel ({_pct(e_plate / th['E_c'] - 1)} "
+            f"against the thesis), {e_gauge:.2f} GPa from the middle-third gauge "
+            f"({_pct(e_gauge / th['E_c'] - 1)}){with_bpp}; the packings scatter by "
+            f"{100 * cov_e:.1f} % (CoV). nu(0.4): {nu_plate:.3f} from plate travel "
+            f"({_pct(nu_plate / th['nu'] - 1)}), {nu_gauge:.3f} with the gauge's axial "
+            f"strain ({_pct(nu_gauge / th['nu'] - 1)}); the packings scatter by "
+            f"{100 * cov_n:.1f} %. The thesis measured its strain over the full height "
+            "(its Eq. 4.3), as plate travel does here: had its specimen our end zones, its "
+            "E_c and nu would read low too. That the gauge reading agrees says the "
+            "difference lies in the layers at the plates (seating, the looser packing "
+            "there), not in the bulk of the specimen."]
 
 
 def wall_ring(d1: float, f1: float, d2: float, f2: float) -> tuple[float, float]:

@@ -539,16 +539,11 @@ def _gaps_section(res: StudyResults) -> list[str]:
         rows.append(("bonds per particle", f"ours {bpp:.2f} against the thesis' "
                      f"{th.get('bonds_per_particle', 9.58):g}; the eta study's slope "
                      f"{slope:.2f} GPa per bond per particle", "-", _pct(bpp_share), "-"))
-    for label, changes, what in (
-            ("plate friction", {"mu_pg": 0.0}, "mu_pg 0 against 1 (same packing and draw)"),
-            ("strength draw", {"strengths": "capped"},
-             "clipped instead of the truncated normal"),
-            ("bond formulation", {"formulation": "incremental"},
-             "the thesis' incremental scheme against the co-rotational one"),
-            ("time step", {"dt": 2e-7}, "dt 2e-7 s against 1e-7 s"),
-            ("loading rate", {"strain_rate": 0.5}, "strain rate 0.5 /s against 1 /s")):
+    moves = {}  # f_c's change under each model choice measured
+    for label, changes, what, _ in GAP_CHOICES:
         run = make_run(size, 0, changes)
         if run in res.rows:
+            moves[label] = _pair(res, run, ref_run, fc)
             rows.append((label, what, *(_pct(_pair(res, run, ref_run, k))
                                         for k in (fc, ec, nu))))
     lines = ["## The reference case against the thesis: the gap and its causes", "",
@@ -562,10 +557,69 @@ def _gaps_section(res: StudyResults) -> list[str]:
              "| cause | measured as | f_c | E_c(0.4) | nu(0.4) |", "|---|---|---|---|---|"]
     lines += [f"| {a} | {b} | {c} | {d} | {e} |" for a, b, c, d, e in rows]
     lines += _accounted(packs, bpp_share, res)
+    lines += _strength_left(packs, moves, res)
     note = study_notes().get("gaps") if size == "small" else None
     if note:
         lines += ["", f"**Reading it.** {note.strip()}"]
     return lines + [""]
+
+
+#: the model choices the gap table measures: (label, change, what is compared); the
+#: first two depart from the thesis' stated inputs (Table 5.8's reference friction 1, its
+#: strengths a normal distribution truncated between zero and twice the mean)
+GAP_CHOICES = (
+    ("plate friction", {"mu_pg": 0.0}, "mu_pg 0 against 1 (same packing and draw)",
+     "no plate friction"),
+    ("strength draw", {"strengths": "capped"}, "clipped instead of the truncated normal",
+     "the clipped strength draw"),
+    ("bond formulation", {"formulation": "incremental"},
+     "the thesis' incremental scheme against the co-rotational one",
+     "the thesis' incremental formulation"),
+    ("time step", {"dt": 2e-7}, "dt 2e-7 s against 1e-7 s", "dt 2e-7 s"),
+    ("loading rate", {"strain_rate": 0.5}, "strain rate 0.5 /s against 1 /s",
+     "half the loading rate"))
+_NOT_THE_THESIS = ("plate friction", "strength draw")
+
+
+def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults
+                   ) -> list[str]:
+    """What is known of the strength gap: which measured choices move f_c beyond the
+    scatter between packings, and the size effect."""
+    fc = "f_c (MPa)"
+    if not packs or not moves:
+        return []
+    th = thesis_reference()["f_c"]
+    mean = float(np.mean([r[fc] for r in packs]))
+    _, cov = res.noise(fc, packings=True)
+    band = 2.0 * cov if np.isfinite(cov) else 0.02
+    name = {c[0]: c[3] for c in GAP_CHOICES}
+
+    def item(k: str) -> str:
+        off = ", not the thesis' input" if k in _NOT_THE_THESIS else ""
+        return f"{name[k]} ({_pct(moves[k])}{off})"
+
+    big = [k for k, v in moves.items() if abs(v) > band]
+    small = [k for k in moves if k not in big]
+    text = (f"**The strength gap.** f_c {mean:.2f} MPa, mean of {len(packs)} packings "
+            f"({_pct(mean / th - 1)} against the thesis). ")
+    if big:
+        text += (f"Beyond twice the scatter between packings ({100 * band:.1f} %) it moves "
+                 "only with " + ", ".join(item(k) for k in big) + ". ")
+    if small:
+        text += ("The others move it less: " + ", ".join(item(k) for k in small) + ". ")
+    if any(k in _NOT_THE_THESIS for k in big):
+        text += ("The thesis' stated inputs are plate friction 1 (Table 5.8's reference) "
+                 "and strengths truncated between zero and twice the mean; the clipped "
+                 "draw also takes E_c(0.4) down with f_c. ")
+    for _other, d1, d2, f1, f2, _, core, _ in _size_effect(res, packs):
+        text += (f"Our f_c grows with the specimen: {f1:.2f} MPa at {d1:.0f} mm against "
+                 f"{f2:.2f} at {d2:.0f} mm, as if a ring at the mould wall carried no load "
+                 f"around a core of {core:.1f} MPa (table above); the thesis, with one "
+                 "size, does not test this. ")
+    text += ("No model input measured here accounts for the gap: it stays open, with the "
+             "layer at the mould wall and the thesis' own implementation of the contact "
+             "and the draw as the candidates left.")
+    return ["", text]
 
 
 def _accounted(packs: list[dict], bpp_share: float, res: StudyResults) -> list[str]:
@@ -610,30 +664,36 @@ def wall_ring(d1: float, f1: float, d2: float, f2: float) -> tuple[float, float]
     return c / 4.0, f2 / (1.0 - c / d2)
 
 
-def _size_rows(res: StudyResults, packs: list[dict]) -> list[tuple]:
-    """The size effect beside the reference: the other specimen's packings, and the ring
-    at the mould wall that carrying no load would explain it."""
+def _size_effect(res: StudyResults, packs: list[dict]) -> list[tuple]:
+    """``(other size, its diameter, ours (mm), its f_c, ours (MPa), wall ring t (mm),
+    core f_c (MPa), the ring that gives the thesis' f_c at its size (mm))`` for each other
+    specimen size whose reference runs are cached."""
     fc = "f_c (MPa)"
     out = []
     for other, runs in res.plan.other_sizes.items():
         rows = [res.rows[r] for r in runs if r in res.rows and fc in res.rows[r]]
         if not rows or not packs:
             continue
-        (d1, _), (d2, _) = SIZES[other], SIZES[res.plan.size]
+        d1, d2 = 1e3 * SIZES[other][0], 1e3 * SIZES[res.plan.size][0]
         f1 = float(np.mean([r[fc] for r in rows]))
         f2 = float(np.mean([r[fc] for r in packs]))
-        t, core = wall_ring(1e3 * d1, f1, 1e3 * d2, f2)
-        th = thesis_reference()["f_c"]
+        t, core = wall_ring(d1, f1, d2, f2)
         d_th = 1e3 * SIZES["thesis"][0]
-        t_th = d_th / 4.0 * (1.0 - th / core)  # the ring that gives the thesis' f_c
-        out.append((f"specimen size ({1e3 * d1:.0f} against {1e3 * d2:.0f} mm)",
-                    f"f_c {f1:.2f} against {f2:.2f} MPa (means of {len(rows)} and "
-                    f"{len(packs)} packings): as if a ring of {t:.2f} mm at the mould wall "
-                    f"carried no load around a core of {core:.1f} MPa, f(D) = f_core "
-                    f"(1 - 4 t / D); a ring of {t_th:.2f} mm would give the thesis' "
-                    f"{th:g} MPa at {d_th:.0f} mm",
-                    _pct(f1 / f2 - 1), "-", "-"))
+        t_th = d_th / 4.0 * (1.0 - thesis_reference()["f_c"] / core)
+        out.append((other, d1, d2, f1, f2, t, core, t_th))
     return out
+
+
+def _size_rows(res: StudyResults, packs: list[dict]) -> list[tuple]:
+    """The size effect as rows of the gap table."""
+    th = thesis_reference()["f_c"]
+    d_th = 1e3 * SIZES["thesis"][0]
+    return [(f"specimen size ({d1:.0f} against {d2:.0f} mm)",
+             f"f_c {f1:.2f} against {f2:.2f} MPa (means of the packings): as if a ring of "
+             f"{t:.2f} mm at the mould wall carried no load around a core of {core:.1f} MPa, "
+             f"f(D) = f_core (1 - 4 t / D); a ring of {t_th:.2f} mm would give the thesis' "
+             f"{th:g} MPa at {d_th:.0f} mm", _pct(f1 / f2 - 1), "-", "-")
+            for _, d1, d2, f1, f2, t, core, t_th in _size_effect(res, packs)]
 
 
 ARROW = {"increasing": "up", "decreasing": "down", "none": "none", "peak": "peak",

@@ -616,9 +616,13 @@ def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults
                  f"{f2:.2f} at {d2:.0f} mm, as if a ring at the mould wall carried no load "
                  f"around a core of {core:.1f} MPa (table above); the thesis, with one "
                  "size, does not test this. ")
-    text += ("No model input measured here accounts for the gap: it stays open, with the "
-             "layer at the mould wall and the thesis' own implementation of the contact "
-             "and the draw as the candidates left.")
+    if abs(mean / th - 1) <= max(band, 0.05):
+        text += (f"The gap is within {100 * max(band, 0.05):.0f} % (the target, or twice the "
+                 "scatter between packings), so there is nothing to trace at this size.")
+    else:
+        text += ("No model input measured here accounts for the gap: it stays open, with "
+                 "the layer at the mould wall and the thesis' own implementation of the "
+                 "contact and the draw as the candidates left.")
     return ["", text]
 
 

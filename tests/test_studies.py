@@ -91,6 +91,15 @@ def test_plan_shares_the_reference_and_leaves_out_the_expensive_values():
         studies.plan(size="huge")
 
 
+def test_nu_with_the_gauge_strain_is_derived_from_the_row():
+    row = studies.with_derived({"E_c(0.4) gauge (GPa)": 30.0, "E_c(0.4) (GPa)": 25.0,
+                                "nu(0.4)": 0.18})
+    assert row["nu(0.4) gauge"] == pytest.approx(0.18 * 30.0 / 25.0, rel=1e-15)
+    assert "nu(0.4) gauge" not in studies.with_derived(
+        {"E_c(0.4) gauge (GPa)": float("nan"), "E_c(0.4) (GPa)": 25.0, "nu(0.4)": 0.18})
+    assert "nu(0.4) gauge" not in studies.with_derived({"nu(0.4)": 0.18})
+
+
 def test_wall_ring_fits_a_ring_that_carries_no_load():
     from dem.lab.studies_report import wall_ring
 

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import time
 from collections.abc import Callable, Iterable
@@ -347,8 +348,8 @@ def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds
                         on_done=report)
         for r, row in zip(todo, out):
             if row.get("status") == "ok":
-                rows[r] = {k: v for k, v in row.items()
-                           if k not in ("status", "cache")}
+                rows[r] = with_derived({k: v for k, v in row.items()
+                                        if k not in ("status", "cache")})
             elif log:
                 log(f"  FAILED {r.label()}: {row.get('status')}")
     fabric = []
@@ -386,6 +387,16 @@ def cached_results(size: str = "small", *, seeds: int = 1, noise_seeds: int = NO
     return res
 
 
+def with_derived(row: dict) -> dict:
+    """``row`` with the values derived from its own: ``nu(0.4) gauge``, Poisson's ratio
+    with the middle-third gauge's axial strain (``nu(0.4) * E_gauge / E_c(0.4)``: the same
+    radial strain over the gauge's axial strain at 0.4 f_c)."""
+    g, e, nu = (row.get(k) for k in ("E_c(0.4) gauge (GPa)", "E_c(0.4) (GPa)", "nu(0.4)"))
+    if g is not None and e and nu is not None and math.isfinite(g) and g > 0:
+        row["nu(0.4) gauge"] = nu * g / e
+    return row
+
+
 def _cached(p: StudyPlan, cache: Path, code: str, rerun_stale: bool = False
             ) -> tuple[dict[Run, dict], list[Run], int]:
     """The plan's runs found in the cache, those still to run, and how many of the
@@ -397,7 +408,7 @@ def _cached(p: StudyPlan, cache: Path, code: str, rerun_stale: bool = False
         path = cache / "runs" / f"{r.key()}.json"
         row = json.loads(path.read_text()) if path.exists() else None
         if row is not None and (row.get("code") == code or not rerun_stale):
-            rows[r] = row
+            rows[r] = with_derived(row)
             stale += row.get("code") != code
         else:
             todo.append(r)

@@ -27,7 +27,8 @@ METRICS = {"f_c": ("f_c (MPa)", "f_c", "MPa"), "E_c": ("E_c(0.4) (GPa)", "E_c(0.
            "eps_c": ("eps_c", "eps_c", ""), "nu": ("nu(0.4)", "nu(0.4)", ""),
            "tension_share": ("tension share (%)", "tension share", "%"),
            "broken": ("broken at f_c (%)", "broken at f_c", "%"),
-           "broken_04": ("broken at 0.4 f_c (%)", "broken at 0.4 f_c", "%")}
+           "broken_04": ("broken at 0.4 f_c (%)", "broken at 0.4 f_c", "%"),
+           "nu_gauge": ("nu(0.4) gauge", "nu(0.4) with the gauge's axial strain", "")}
 #: why a claim's quantity is not judged from the study runs
 UNMEASURED = {"residual": "not measured: the study runs stop at 0.8 f_c after the peak",
               "failure_mode": "not judged here: see the figure's stress-strain curves and "
@@ -212,6 +213,9 @@ def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
         head += [f"{label}{f' ({u})' if u else ''}", "ours / ref"]
         if s.thesis_column(m) is not None:
             head += ["thesis / ref", "gap"]
+    gauge = bool(np.any(np.isfinite(view.ours("nu_gauge", False))))
+    if gauge:  # nu read over the middle third, where the plates' end zones do not count
+        head += ["nu(0.4), gauge", "ours / ref"]
     extra = [c for c in COUNTS if s.thesis_column(c) is not None]
     for c in extra:
         head += [f"{c} ours", f"{c} thesis"]
@@ -233,6 +237,9 @@ def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
                 if np.isfinite(gap) and k != view.k_ref and not above:  # 0 at the ref
                     gaps.append(gap)
                 cells += [_fmt(tn, 3), _pct(gap)]
+        if gauge:
+            cells += [_fmt(view.ours("nu_gauge", False)[k]),
+                      _fmt(view.ours_norm("nu_gauge", False)[k], 3)]
         for c in extra:
             ours = [r.get(COUNTS[c]) for r in view.res.run_rows(s.id)[k]]
             j = np.flatnonzero(np.isclose(s.values, x))

@@ -662,7 +662,25 @@ def _accounted(packs: list[dict], bpp_share: float, res: StudyResults) -> list[s
             "(its Eq. 4.3), as plate travel does here: had its specimen our end zones, its "
             "E_c and nu would read low too. That the gauge reading agrees says the "
             "difference lies in the layers at the plates (seating, the looser packing "
-            "there), not in the bulk of the specimen."]
+            "there), not in the bulk of the specimen."] + _strain_at_peak(packs, th)
+
+
+def _strain_at_peak(packs: list[dict], th: dict) -> list[str]:
+    """eps_c's gap split into what f_c / E_c(0.4) predicts for a straight curve and
+    the curve's bend before the peak (eps_c E_c(0.4) / f_c, ours against the thesis')."""
+    fc, ec = "f_c (MPa)", "E_c(0.4) (GPa)"
+    if not packs or not all(k in th for k in ("eps_c", "f_c", "E_c")):
+        return []
+    eps = float(np.mean([r["eps_c"] for r in packs]))
+    f, e = (float(np.mean([r[k] for r in packs])) for k in (fc, ec))
+    straight = (f / e) / (th["f_c"] / th["E_c"]) - 1.0
+    bend = (eps * e / f) / (th["eps_c"] * th["E_c"] / th["f_c"]) - 1.0
+    return ["", f"**The strain at the peak.** eps_c {eps:.5f} ({_pct(eps / th['eps_c'] - 1)}"
+            f" against the thesis): f_c / E_c(0.4) gives {_pct(straight)} of it (a higher "
+            "strength over a lower stiffness), the curve's bend before the peak "
+            f"(eps_c E_c(0.4) / f_c, {eps * e / f * 1e3:.3f} against the thesis' "
+            f"{th['eps_c'] * th['E_c'] / th['f_c'] * 1e3:.3f}) the remaining "
+            f"{_pct(bend)}; so eps_c follows the strength and stiffness gaps."]
 
 
 def wall_ring(d1: float, f1: float, d2: float, f2: float) -> tuple[float, float]:

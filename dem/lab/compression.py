@@ -174,7 +174,8 @@ class CompressionTest:
         sim.add_contact_law(self.contacts)
         bi, bj = bond_pairs(pos, r, mat.eta)
         length = float(np.mean(np.linalg.norm(pos[bj] - pos[bi], axis=1))) if bi.size else 1.0
-        self.bonds = create_bonds(sim, bond_law(mat, length), mat.eta)
+        self.bonds = create_bonds(sim, bond_law(mat, length), mat.eta,
+                                  zero_overlap_at_creation=mat.reference_overlap == "creation")
         self.bonds.assign_material_strengths(mat)
         self.pairs = radial_pairs(pos, r, self.n_pairs)
         self.monitor = CompressionMonitor(self.top, self.bottom, z_top, z_bot, self.area,

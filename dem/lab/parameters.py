@@ -65,6 +65,10 @@ class BondedMaterial:
     ``strengths`` distribution (``"truncated"`` normal, the thesis', or ``"capped"``;
     see :mod:`dem.lab.strengths`). ``bond_model`` ``"tbbm"`` (default) or ``"edem"``: the
     legacy EDEM bond for comparison (:func:`dem.lab.compression.bond_law`).
+    ``reference_overlap``: ``"creation"`` (default, spec section 5) keeps each bonded
+    pair's overlap at bonding as its contact reference, so a broken bond's pair
+    separates with no kick; ``"none"`` lets the contact act on the full overlap after a
+    break (:func:`dem.bonding.create_bonds`).
     """
 
     eta: float = 1.2
@@ -94,6 +98,7 @@ class BondedMaterial:
     formulation: str = "corotational"
     strengths: str = "truncated"
     bond_model: str = "tbbm"
+    reference_overlap: str = "creation"
 
     def __post_init__(self):
         for name, (lo, hi, li, hi_inc) in _RANGES.items():
@@ -102,6 +107,9 @@ class BondedMaterial:
         if self.formulation not in ("corotational", "incremental"):
             raise InputError(f"formulation = {self.formulation!r} is not one of "
                              "('corotational', 'incremental')")
+        if self.reference_overlap not in ("creation", "none"):
+            raise InputError(f"reference_overlap = {self.reference_overlap!r} is not one of "
+                             "('creation', 'none'); see dem.bonding.create_bonds")
         if self.strengths not in ("truncated", "capped"):
             raise InputError(f"strengths = {self.strengths!r} is not one of "
                              "('truncated', 'capped'); see dem.lab.strengths")

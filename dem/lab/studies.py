@@ -49,7 +49,11 @@ EXPENSIVE = {"strain_rate": ((0.01,), "0.01 /s needs 100 times the reference's s
 CHOICES = {"dt 2e-7 s": {"dt": 2e-7}, "strain rate 0.5 /s": {"strain_rate": 0.5},
            "incremental TBBM (the thesis' scheme)": {"formulation": "incremental"},
            "clipped (\"capped\") strength draw": {"strengths": "capped"},
-           "no plate friction": {"mu_pg": 0.0}}
+           "no plate friction": {"mu_pg": 0.0},
+           "contacts on the full overlap after a break": {"reference_overlap": "none"}}
+#: material fields added after runs were first cached: left out of a run's key at their
+#: default, so the runs cached before keep their keys
+KEY_OMITS_AT_DEFAULT = {"reference_overlap": "creation"}
 #: parameters a study may vary besides the material's own fields
 DERIVED = {"cov": {"cov_C": 1.0, "cov_T": 1.0, "cov_S": 1.0},
            "S_T (S_S = S_T, S_C = 5 S_T)": {"S_T": 1.0, "S_S": 1.0, "S_C": 5.0}}
@@ -123,8 +127,12 @@ class Run:
         return BondedMaterial.reference(seed=self.seed, **dict(self.changes))
 
     def key(self) -> str:
+        mat = self.material().as_dict()
+        for name, default in KEY_OMITS_AT_DEFAULT.items():  # keys of earlier runs hold
+            if mat.get(name) == default:
+                mat.pop(name)
         desc = {"size": self.size, "specimen_seed": self.packing,
-                "material": self.material().as_dict(), "stop": STOP.__dict__}
+                "material": mat, "stop": STOP.__dict__}
         return hashlib.sha1(json.dumps(desc, sort_keys=True, default=str).encode()
                             ).hexdigest()[:16]
 

@@ -584,7 +584,10 @@ GAP_CHOICES = (
      "the thesis' incremental formulation"),
     ("time step", {"dt": 2e-7}, "dt 2e-7 s against 1e-7 s", "dt 2e-7 s"),
     ("loading rate", {"strain_rate": 0.5}, "strain rate 0.5 /s against 1 /s",
-     "half the loading rate"))
+     "half the loading rate"),
+    ("contact reference overlap", {"reference_overlap": "none"},
+     "contacts on the full overlap after a break against the overlap at bonding",
+     "contacts on the full overlap after a break"))
 _NOT_THE_THESIS = ("plate friction", "strength draw")
 
 

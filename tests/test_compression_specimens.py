@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from dem.errors import InputError
 from dem.lab import BondedMaterial, CompressionTest, StopCriteria, specimen_area
 from dem.lab.brazilian import brazilian_test, disc_on_edge
 from dem.lab.impact import ball_impact, fragments
@@ -58,3 +59,17 @@ def test_faster_ball_breaks_more_bonds(disc):
     fast = ball_impact(disc, 300.0, mat, ball_radius=3e-3)
     assert 0 < slow.broken < fast.broken
     assert fast.row()["broken (%)"] > slow.row()["broken (%)"]
+
+
+def test_reference_overlap_choice_sets_the_contacts_reference():
+    cube = CollectiveRearrangement(r_min=1.2e-3, r_max=1.8e-3).pack(
+        BoxMould((0, 0, 0), (0.012, 0.012, 0.012)), seed=2)
+    kept = CompressionTest(cube, BondedMaterial.reference()).sim
+    full = CompressionTest(cube, BondedMaterial.reference(reference_overlap="none")).sim
+    st = kept.state
+    d = st.radius[kept.overlap_ref_i] + st.radius[kept.overlap_ref_j] - np.linalg.norm(
+        st.pos[kept.overlap_ref_i] - st.pos[kept.overlap_ref_j], axis=1)
+    assert kept.overlap_ref.size > 0 and np.allclose(kept.overlap_ref, d, rtol=0, atol=1e-15)
+    assert full.overlap_ref.size == 0
+    with pytest.raises(InputError, match="reference_overlap = 'zero' is not one of"):
+        BondedMaterial.reference(reference_overlap="zero")

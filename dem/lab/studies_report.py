@@ -615,6 +615,10 @@ def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults
     if big:
         text += (f"Beyond twice the scatter between packings ({100 * band:.1f} %) it moves "
                  "only with " + ", ".join(item(k) for k in big) + ". ")
+        toward = [name[k] for k in big if moves[k] * (mean / th - 1) < 0]
+        if toward and len(toward) < len(big):
+            text += ("Of these only " + " and ".join(toward) + " move it toward the "
+                     "thesis' value. ")
     if small:
         text += ("The others move it less: " + ", ".join(item(k) for k in small) + ". ")
     if any(k in _NOT_THE_THESIS for k in big):

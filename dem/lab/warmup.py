@@ -41,11 +41,24 @@ def crush_kernels_meanwhile(diameter: float, height: float, dt: float) -> Iterat
     try:
         yield
     finally:
+        if proc.poll() is None:  # still compiling: spend the wait on what comes next
+            import_what_the_crush_imports()
         try:
             proc.wait(WAIT_S)
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
+
+
+def import_what_the_crush_imports() -> None:
+    """Import the recording and plotting libraries the crush and its outputs use
+    (rerun, matplotlib on Agg): on a first run Python byte-compiles them as it imports
+    them, which then overlaps the wait for the warm-up instead of following it."""
+    with contextlib.suppress(ImportError):
+        import rerun  # noqa: F401
+    from ..io.figures import pyplot
+
+    pyplot()
 
 
 def stand_in(diameter: float, height: float, r: float):

@@ -30,6 +30,9 @@ class _Proc:
         self.args, self.waited = args, False
         _Proc.last = self
 
+    def poll(self):
+        return None if not self.waited else 0  # still compiling until waited for
+
     def wait(self, timeout=None):
         self.waited = True
         return 0
@@ -39,10 +42,13 @@ def test_meanwhile_starts_the_warm_up_and_waits(monkeypatch):
     monkeypatch.delenv("DEM_WARM_UP", raising=False)
     monkeypatch.setattr(warmup.subprocess, "Popen", _Proc)
     monkeypatch.setattr(warmup.nb, "get_num_threads", lambda: 2)
+    imported = []  # while it waits, the main process imports what the crush imports
+    monkeypatch.setattr(warmup, "import_what_the_crush_imports",
+                        lambda: imported.append(_Proc.last.waited))
     with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):
         assert _Proc.last.args[1:3] == ["-m", "dem.lab.warmup"]
-        assert not _Proc.last.waited
-    assert _Proc.last.waited
+        assert not _Proc.last.waited and not imported
+    assert _Proc.last.waited and imported == [False]  # before the wait, not after
     _Proc.last = None
     monkeypatch.setenv("DEM_WARM_UP", "0")  # turned off: the packing alone
     with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):
@@ -53,3 +59,10 @@ def test_meanwhile_starts_the_warm_up_and_waits(monkeypatch):
     with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):
         pass
     assert _Proc.last is None
+
+
+def test_the_crush_imports_are_importable():
+    import sys
+
+    warmup.import_what_the_crush_imports()
+    assert "rerun" in sys.modules and "matplotlib.pyplot" in sys.modules

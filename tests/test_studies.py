@@ -171,6 +171,9 @@ def test_runner_caches_each_run_and_writes_the_page(tmp_path, monkeypatch):
 
 def test_cli_names_the_bad_input_without_a_traceback(capsys, tmp_path):
     from dem.cli import main
+    from dem.lab import studies_command
+
+    assert studies_command.NOISE_SEEDS == studies.NOISE_SEEDS
 
     assert main(["studies", "--only", "S_X", "--cache", str(tmp_path)]) == 2
     err = capsys.readouterr().err

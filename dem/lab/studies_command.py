@@ -19,6 +19,9 @@ import argparse
 import sys
 import time
 
+#: dem.lab.studies.NOISE_SEEDS (not imported here: the parser is built on every dem command)
+NOISE_SEEDS = 3
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--only", default=None, metavar="ID1,ID2",
@@ -27,7 +30,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="specimen: small = 50 x 100 mm, thesis = 100 x 200 mm")
     p.add_argument("--seeds", type=int, default=1, metavar="N",
                    help="packings and strength draws per value, 1-20")
-    p.add_argument("--noise-seeds", type=int, default=3, metavar="N",
+    p.add_argument("--noise-seeds", type=int, default=NOISE_SEEDS, metavar="N",
                    help="reference runs that measure the scatter, 2-20")
     p.add_argument("--all-values", action="store_true",
                    help="also the values left out for their cost (strain rate 0.01 /s)")
@@ -78,7 +81,10 @@ def main(args: argparse.Namespace) -> int:
                           report_only=args.report_only,
                           cache=args.cache,
                           processes=args.processes, scheduler=args.scheduler)
-        cmd = "dem studies" + (f" --size {args.size}" if args.size != "small" else "")
+        cmd = ("dem studies" + (f" --size {args.size}" if args.size != "small" else "")
+               + (f" --seeds {args.seeds}" if args.seeds != 1 else "")
+               + (f" --noise-seeds {args.noise_seeds}" if args.noise_seeds != NOISE_SEEDS
+                  else ""))
         # the page carries every study cached at this size, not only those just run
         shown = res if not only else cached_results(
             args.size, seeds=args.seeds, noise_seeds=args.noise_seeds,

@@ -279,9 +279,16 @@ def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
             else:
                 ok, ours = None, UNMEASURED.get(c.quantity, "not measured by this study")
             verdicts.append(ok)
+            verdict = 'yes' if ok else ('no' if ok is False else '-')
+            if metric == "nu" and ok is False:  # is it the plates' end zones?
+                tg = view.trend("nu_gauge")
+                if np.isfinite(tg.get("change", np.nan)) and agrees(c.direction, tg):
+                    ours += (f"; with the gauge's axial strain {tg['direction']}, last/first "
+                             f"{_pct(tg['change'])}: the plates' end zones make the change")
+                    verdict = "no (yes with the gauge)"
             text = c.text.replace("|", "/")
             lines.append(f"| {where}: {c.quantity} | {c.direction}: \"{text}\" | {ours} | "
-                         f"{'yes' if ok else ('no' if ok is False else '-')} |")
+                         f"{verdict} |")
         lines.append("")
     note = study_notes().get(s.id) if view.res.plan.size == "small" else None
     if note:  # the notes read the small specimen's numbers

@@ -183,3 +183,18 @@ def test_cli_names_the_bad_input_without_a_traceback(capsys, tmp_path):
     assert main(["studies", "--list"]) == 0
     out = capsys.readouterr().out
     assert "S_T" in out and "Figs 5.16" in out and "strain rate" not in out.splitlines()[0]
+
+
+def test_each_page_prints_its_own_notes(tmp_path):
+    from dem.lab.studies_report import _claim_metric, study_notes
+    from dem.lab.thesis_data import Claim
+
+    f = tmp_path / "notes.toml"
+    f.write_text('[E_b]\ntext = "small"\nthesis_text = "big"\n[nu_b]\ntext = "only small"\n')
+    assert study_notes(f, "small") == {"E_b": "small", "nu_b": "only small"}
+    assert study_notes(f, "thesis") == {"E_b": "big"}
+    # a statement on the bonds broken after the peak is not judged on those at the peak
+    after = Claim("broken", "decreasing", "the eventual number", at="eventual (total) count")
+    assert _claim_metric(after) == "broken_end"
+    assert _claim_metric(Claim("broken", "none", "at 40% of the strength")) == "broken_04"
+    assert _claim_metric(Claim("broken", "none", "by the ultimate strength")) == "broken"

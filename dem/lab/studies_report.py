@@ -31,15 +31,20 @@ METRICS = {"f_c": ("f_c (MPa)", "f_c", "MPa"), "E_c": ("E_c(0.4) (GPa)", "E_c(0.
            "nu_gauge": ("nu(0.4) gauge", "nu(0.4) with the gauge's axial strain", "")}
 #: why a claim's quantity is not judged from the study runs
 UNMEASURED = {"residual": "not measured: the study runs stop at 0.8 f_c after the peak",
+              "broken_end": "not measured: the count after the peak (the study runs stop "
+                            "at 0.8 f_c after the peak)",
               "failure_mode": "not judged here: see the figure's stress-strain curves and "
                               "the tension share",
               "other": "not judged automatically (see the text)"}
 
 
 def _claim_metric(c) -> str:
-    """The metric a claim is about: broken bonds at 0.4 f_c where its text says so."""
+    """The metric a claim is about: broken bonds at 0.4 f_c where its text says so, the
+    eventual count (after the peak, not measured) where its ``at`` says so."""
     if c.quantity == "broken" and any(t in c.text for t in ("40%", "40 %", "0.4")):
         return "broken_04"
+    if c.quantity == "broken" and any(t in c.at for t in ("eventual", "post peak")):
+        return "broken_end"
     return c.quantity
 #: our row keys for thesis table columns that are counts
 COUNTS = {"broken_at_peak": "broken_at_peak",
@@ -182,14 +187,17 @@ def plot_study(view: StudyView, path: Path) -> Path:
 NOTES = Path(__file__).parent / "data" / "study_notes.toml"
 
 
-def study_notes(path: Path = NOTES) -> dict[str, str]:
-    """The committed notes per study id (``{id: text}``); none where the file is absent."""
+def study_notes(path: Path = NOTES, size: str = "small") -> dict[str, str]:
+    """The committed notes per study id (``{id: text}``) for the ``size`` page: ``text``
+    for the small specimen's, ``thesis_text`` for the thesis-size one; none where the
+    file is absent."""
     from .thesis_data import tomllib
 
     if not path.exists():
         return {}
+    key = "text" if size == "small" else f"{size}_text"
     with open(path, "rb") as fh:
-        return {k: str(v.get("text", "")) for k, v in tomllib.load(fh).items()}
+        return {k: str(v[key]) for k, v in tomllib.load(fh).items() if key in v}
 
 
 def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
@@ -290,8 +298,8 @@ def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
             lines.append(f"| {where}: {c.quantity} | {c.direction}: \"{text}\" | {ours} | "
                          f"{verdict} |")
         lines.append("")
-    note = study_notes().get(s.id) if view.res.plan.size == "small" else None
-    if note:  # the notes read the small specimen's numbers
+    note = study_notes(size=view.res.plan.size).get(s.id)
+    if note:  # each page's notes read its own specimen's numbers
         lines += [f"**Reading it.** {note.strip()}", ""]
     summary = {"id": s.id, "title": s.title, "section": s.section,
                "claims": sum(v is not None for v in verdicts),
@@ -572,7 +580,7 @@ def _gaps_section(res: StudyResults) -> list[str]:
     lines += [f"| {a} | {b} | {c} | {d} | {e} |" for a, b, c, d, e in rows]
     lines += _accounted(packs, bpp_share, res)
     lines += _strength_left(packs, moves, res)
-    note = study_notes().get("gaps") if size == "small" else None
+    note = study_notes(size=size).get("gaps")
     if note:
         lines += ["", f"**Reading it.** {note.strip()}"]
     return lines + [""]

@@ -12,16 +12,13 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 
 import numpy as np
 
 
 def main(argv=None) -> int:
     from dem.lab import CompressionTest
-    from dem.lab.specimens import packed_specimen, small_cylinder
-    from dem.lab.studies import SIZES, STOP, default_cache, make_run
-    from dem.packing import CylinderMould
+    from dem.lab.studies import STOP, default_cache, make_run, run_specimen
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", default="thesis", choices=("small", "thesis"))
@@ -29,11 +26,7 @@ def main(argv=None) -> int:
     ap.add_argument("--cache", default=None, help="the studies' cache (default: theirs)")
     a = ap.parse_args(argv)
     run = make_run(a.size, 0, {"E_b": a.E_b * 1e9}, packing=1)
-    d, h = SIZES[a.size]
-    cache = Path(a.cache or default_cache()) / "specimens"
-    spec = (small_cylinder(seed=run.packing, cache=cache, diameter=d) if a.size == "small"
-            else packed_specimen(CylinderMould(d, h), seed=run.packing, cache=cache))
-    test = CompressionTest(spec, run.material())
+    test = CompressionTest(run_specimen(run, a.cache or default_cache()), run.material())
     n = test.sim.state.n
     bonded = np.sort(np.minimum(test.bonds.i, test.bonds.j) * n
                      + np.maximum(test.bonds.i, test.bonds.j))

@@ -154,6 +154,20 @@ def make_run(size: str, seed: int, changes: dict[str, float],
 
 
 # ---------------------------------------------------------------------- one run
+def run_specimen(run: Run, cache: str | Path):
+    """The packed specimen of ``run`` (its size and packing seed), from ``cache``'s
+    ``specimens`` folder or packed into it."""
+    from .specimens import packed_specimen, small_cylinder
+
+    d, h = SIZES[run.size]
+    spec_cache = Path(cache) / "specimens"
+    if run.size == "small":
+        return small_cylinder(seed=run.packing, cache=spec_cache, diameter=d)
+    from ..packing import CylinderMould
+
+    return packed_specimen(CylinderMould(d, h), seed=run.packing, cache=spec_cache)
+
+
 def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
              packing: int | None = None) -> dict:
     """Run one study case (or read it from ``cache``) and return its result row.
@@ -168,16 +182,8 @@ def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
         if row.get("code") == code:
             return row
     from .compression import CompressionTest
-    from .specimens import packed_specimen, small_cylinder
 
-    d, h = SIZES[size]
-    spec_cache = Path(cache) / "specimens"
-    if size == "small":
-        specimen = small_cylinder(seed=run.packing, cache=spec_cache, diameter=d)
-    else:
-        from ..packing import CylinderMould
-
-        specimen = packed_specimen(CylinderMould(d, h), seed=run.packing, cache=spec_cache)
+    specimen = run_specimen(run, cache)
     t0 = time.perf_counter()
     test = CompressionTest(specimen, run.material())
     crit = test.sim.time_step_estimate().critical

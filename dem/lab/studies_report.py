@@ -18,7 +18,7 @@ import numpy as np
 
 from ..io.figures import pyplot, save_figure
 from .diagnostics import THESIS_BONDS_PER_PARTICLE as THESIS_BPP
-from .studies import SIZES, StudyResults
+from .studies import CHOICES, SIZES, StudyResults
 from .study_trends import agrees, band, shape
 from .thesis_data import ThesisStudy, thesis_reference, thesis_studies
 
@@ -534,8 +534,7 @@ def _gaps_section(res: StudyResults) -> list[str]:
                          "E_c(0.4) from a gauge over the middle third against plate travel: "
                          f"{', '.join(f'{g:.1f}' for g in gauge)} GPa; nu(0.4) with the "
                          "gauge's axial strain: "
-                         + ", ".join(f"{r[nu] * g / e:.3f}" for r, g, e in zip(packs, gauge,
-                                                                              sec)),
+                         + ", ".join(f"{r['nu(0.4) gauge']:.3f}" for r in packs),
                          "-", _pct(by), _pct(by)))
         _, cov_f = res.noise(fc, packings=True)
         _, cov_e = res.noise(ec, packings=True)
@@ -562,8 +561,8 @@ def _gaps_section(res: StudyResults) -> list[str]:
                      f"{th.get('bonds_per_particle', 9.58):g}; the eta study's slope "
                      f"{slope:.2f} GPa per bond per particle", "-", _pct(bpp_share), "-"))
     moves = {}  # f_c's change under each model choice measured
-    for label, changes, what, _ in GAP_CHOICES:
-        run = make_run(size, 0, changes)
+    for label, choice, what, _ in GAP_CHOICES:
+        run = make_run(size, 0, CHOICES[choice])
         if run in res.rows:
             moves[label] = _pair(res, run, ref_run, fc)
             rows.append((label, what, *(_pct(_pair(res, run, ref_run, k))
@@ -586,21 +585,22 @@ def _gaps_section(res: StudyResults) -> list[str]:
     return lines + [""]
 
 
-#: the model choices the gap table measures: (label, change, what is compared); the
-#: first two depart from the thesis' stated inputs (Table 5.8's reference friction 1, its
+#: the model choices the gap table measures: (label, the run's change as named in
+#: :data:`dem.lab.studies.CHOICES`, what is compared, the change in a sentence); the first
+#: two depart from the thesis' stated inputs (Table 5.8's reference friction 1, its
 #: strengths a normal distribution truncated between zero and twice the mean)
 GAP_CHOICES = (
-    ("plate friction", {"mu_pg": 0.0}, "mu_pg 0 against 1 (same packing and draw)",
+    ("plate friction", "no plate friction", "mu_pg 0 against 1 (same packing and draw)",
      "no plate friction"),
-    ("strength draw", {"strengths": "capped"}, "clipped instead of the truncated normal",
-     "the clipped strength draw"),
-    ("bond formulation", {"formulation": "incremental"},
+    ("strength draw", "clipped (\"capped\") strength draw",
+     "clipped instead of the truncated normal", "the clipped strength draw"),
+    ("bond formulation", "incremental TBBM (the thesis' scheme)",
      "the thesis' incremental scheme against the co-rotational one",
      "the thesis' incremental formulation"),
-    ("time step", {"dt": 2e-7}, "dt 2e-7 s against 1e-7 s", "dt 2e-7 s"),
-    ("loading rate", {"strain_rate": 0.5}, "strain rate 0.5 /s against 1 /s",
+    ("time step", "dt 2e-7 s", "dt 2e-7 s against 1e-7 s", "dt 2e-7 s"),
+    ("loading rate", "strain rate 0.5 /s", "strain rate 0.5 /s against 1 /s",
      "half the loading rate"),
-    ("contact reference overlap", {"reference_overlap": "none"},
+    ("contact reference overlap", "contacts on the full overlap after a break",
      "contacts on the full overlap after a break against the overlap at bonding",
      "contacts on the full overlap after a break"))
 _NOT_THE_THESIS = ("plate friction", "strength draw")
@@ -668,7 +668,7 @@ def _accounted(packs: list[dict], bpp_share: float, res: StudyResults) -> list[s
     e_plate, e_gauge = float(sec.mean()), float(gauge.mean())
     e_all = e_gauge * (1.0 + (bpp_share if np.isfinite(bpp_share) else 0.0))
     nu_plate = float(np.mean([r[nu] for r in packs]))
-    nu_gauge = float(np.mean([r[nu] * g / e for r, g, e in zip(packs, gauge, sec)]))
+    nu_gauge = float(np.mean([r["nu(0.4) gauge"] for r in packs]))
     _, cov_e = res.noise(ec, packings=True)
     _, cov_n = res.noise(nu, packings=True)
     with_bpp = (f", and {e_all:.2f} GPa ({_pct(e_all / th['E_c'] - 1)}) with the thesis' "

@@ -51,6 +51,9 @@ CHOICES = {"dt 2e-7 s": {"dt": 2e-7}, "strain rate 0.5 /s": {"strain_rate": 0.5}
            "clipped (\"capped\") strength draw": {"strengths": "capped"},
            "no plate friction": {"mu_pg": 0.0},
            "contacts on the full overlap after a break": {"reference_overlap": "none"}}
+#: the specimens a run can be made on: packed in its mould, or cut from the bulk of a
+#: wider packing (:func:`dem.lab.specimens.cored_cylinder`: no mould wall at its side)
+SPECIMENS = ("moulded", "cored")
 #: material fields added after runs were first cached: left out of a run's key at their
 #: default, so the runs cached before keep their keys
 KEY_OMITS_AT_DEFAULT = {"reference_overlap": "creation"}
@@ -116,12 +119,13 @@ def material_changes(study: ThesisStudy, value: float) -> dict[str, float]:
 @dataclass(frozen=True)
 class Run:
     """One compression run of a study: a size, a strength seed, the material's changes
-    (SI) and the packing's seed."""
+    (SI), the packing's seed and the specimen (one of :data:`SPECIMENS`)."""
 
     size: str
     seed: int
     changes: tuple[tuple[str, float | str], ...] = ()
     packing: int = 1
+    specimen: str = "moulded"
 
     def material(self) -> BondedMaterial:
         return BondedMaterial.reference(seed=self.seed, **dict(self.changes))
@@ -133,49 +137,58 @@ class Run:
                 mat.pop(name)
         desc = {"size": self.size, "specimen_seed": self.packing,
                 "material": mat, "stop": STOP.__dict__}
+        if self.specimen != "moulded":  # the moulded runs cached before keep their keys
+            desc["specimen"] = self.specimen
         return hashlib.sha1(json.dumps(desc, sort_keys=True, default=str).encode()
                             ).hexdigest()[:16]
 
     def label(self) -> str:
         what = ", ".join(f"{k} = {v}" if isinstance(v, str) else f"{k} = {v:g}"
                          for k, v in self.changes) or "reference"
-        return f"{self.size} packing {self.packing} seed {self.seed}: {what}"
+        cut = "" if self.specimen == "moulded" else f" ({self.specimen})"
+        return f"{self.size}{cut} packing {self.packing} seed {self.seed}: {what}"
 
 
 def make_run(size: str, seed: int, changes: dict[str, float],
-             packing: int | None = None) -> Run:
+             packing: int | None = None, specimen: str = "moulded") -> Run:
     """A run; its packing's seed is ``seed + 1`` unless ``packing`` is given."""
     if size not in SIZES:
         raise InputError(f"size = {size!r} is not one of {tuple(SIZES)}")
+    if specimen not in SPECIMENS:
+        raise InputError(f"specimen = {specimen!r} is not one of {SPECIMENS}")
     base = BondedMaterial.reference().as_dict()
     kept = tuple(sorted((k, v if isinstance(v, str) else float(v))
                         for k, v in changes.items() if base.get(k) != v))
-    return Run(size, int(seed), kept, int(seed) + 1 if packing is None else int(packing))
+    return Run(size, int(seed), kept, int(seed) + 1 if packing is None else int(packing),
+               specimen)
 
 
 # ---------------------------------------------------------------------- one run
-def run_specimen(run: Run, cache: str | Path):
-    """The packed specimen of ``run`` (its size and packing seed), from ``cache``'s
-    ``specimens`` folder or packed into it."""
-    from .specimens import packed_specimen, small_cylinder
+def run_specimen(run: Run, cache: str | Path, pack: bool = True):
+    """The specimen of ``run`` (its size, packing seed and kind), from ``cache``'s
+    ``specimens`` folder or packed into it; None where it is not there and ``pack`` is
+    False."""
+    from ..packing import CylinderMould
+    from .specimens import cored_cylinder, cored_stock, packed_specimen, specimen_path
 
     d, h = SIZES[run.size]
     spec_cache = Path(cache) / "specimens"
-    if run.size == "small":
-        return small_cylinder(seed=run.packing, cache=spec_cache, diameter=d)
-    from ..packing import CylinderMould
-
-    return packed_specimen(CylinderMould(d, h), seed=run.packing, cache=spec_cache)
+    mould = cored_stock(d, h) if run.specimen == "cored" else CylinderMould(d, h)
+    if not pack and not specimen_path(mould, spec_cache, seed=run.packing).exists():
+        return None
+    if run.specimen == "cored":
+        return cored_cylinder(d, h, seed=run.packing, cache=spec_cache)
+    return packed_specimen(mould, seed=run.packing, cache=spec_cache)
 
 
 def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
-             packing: int | None = None) -> dict:
+             packing: int | None = None, specimen: str = "moulded") -> dict:
     """Run one study case (or read it from ``cache``) and return its result row.
 
     The row holds the bulk properties in the thesis' units, counts at the peak (broken
     bonds, load-carrying non-bonded contacts), broken bonds by mode, the critical time
     step, the run's size and timing, and the stress-strain curve (strain, MPa)."""
-    run = make_run(size, seed, changes, packing)
+    run = make_run(size, seed, changes, packing, specimen)
     path = Path(cache) / "runs" / f"{run.key()}.json"
     if path.exists():
         row = json.loads(path.read_text())
@@ -194,7 +207,7 @@ def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
         res = test.run(STOP)
     except InstabilityError as exc:  # a result of the study (the thesis' 1e-6 s run too)
         row = {"size": size, "seed": int(seed), "packing": run.packing,
-               "changes": dict(run.changes), "code": code,
+               "specimen": run.specimen, "changes": dict(run.changes), "code": code,
                "unstable": str(exc).splitlines()[0], "dt_critical_s": float(crit),
                "dt_s": float(test.sim.dt), "steps": int(test.sim.step_count),
                "wall_s": time.perf_counter() - t0}
@@ -210,6 +223,7 @@ def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
     e04_gauge, _, _ = crossing(s["gauge_strain"], s["stress"], 0.4 * res.bulk.f_c) \
         if np.all(np.isfinite(s["gauge_strain"])) else (float("nan"), 0, 0.0)
     row = {"size": size, "seed": int(seed), "packing": run.packing,
+           "specimen": run.specimen, "porosity": float(specimen.report.porosity),
            "changes": dict(run.changes), "code": code, **res.bulk.table_row(),
            "E_c(0.4) gauge (GPa)": 0.4 * res.bulk.f_c / e04_gauge / 1e9
            if e04_gauge > 0 else float("nan"),
@@ -253,6 +267,8 @@ class StudyPlan:
     fabric: bool = False  # Table 4.2's three specimens' bond counts (Figs 4.8-4.9)
     #: the reference runs of the other sizes' packings (the size effect of the gap page)
     other_sizes: dict[str, list[Run]] = field(default_factory=dict)
+    #: the reference runs of the packings again, each on a core cut from a wider packing
+    cored: list[Run] = field(default_factory=list)
 
 
 def _values(study: ThesisStudy, all_values: bool = True) -> list[float]:
@@ -303,6 +319,8 @@ def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
     if with_choices:
         p.choices = {label: [add(make_run(size, k, ch)) for k in range(p.seeds)]
                      for label, ch in CHOICES.items()}
+        p.cored = [add(make_run(size, k, {}, specimen="cored"))
+                   for k in range(int(noise_seeds))]
         if size == "thesis":  # the small specimen's packings: the size effect (cheap)
             p.other_sizes = {"small": [add(make_run("small", k, {}))
                                        for k in range(int(noise_seeds))]}
@@ -342,7 +360,7 @@ def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds
     if todo and not report_only:
         t0 = time.perf_counter()
         cases = [{"size": r.size, "seed": r.seed, "changes": dict(r.changes),
-                  "packing": r.packing,
+                  "packing": r.packing, "specimen": r.specimen,
                   "cache": str(cache), "code": code} for r in todo]
         done = [0]
 
@@ -381,7 +399,15 @@ def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds
                 fabric.append(row)
         if len(fabric) < len(t["specimens"]):
             fabric = []  # a partial set is not Table 4.2
-    return StudyResults(p, rows, code, fabric)
+    walls = {}
+    if p.cored:  # the layers at the walls of the first packing, moulded and cored
+        from ..packing.wall_profile import wall_profile
+
+        for kind, run in (("moulded", p.packings[0]), ("cored", p.cored[0])):
+            spec = run_specimen(run, cache, pack=False)
+            if spec is not None:
+                walls[kind] = wall_profile(spec)
+    return StudyResults(p, rows, code, fabric, walls=walls)
 
 
 def cached_results(size: str = "small", *, seeds: int = 1, noise_seeds: int = NOISE_SEEDS,
@@ -454,6 +480,9 @@ class StudyResults:
     code: str
     fabric: list[dict] = field(default_factory=list)
     missing: list[str] = field(default_factory=list)  # studies with no cached run
+    #: solid fraction against the distance from the walls (dem.packing.wall_profile) of
+    #: the first packing, "moulded" and "cored", where their specimens are cached
+    walls: dict = field(default_factory=dict)
 
     def stale(self) -> int:
         """Runs whose result came from other model source than this one's."""

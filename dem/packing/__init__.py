@@ -19,6 +19,7 @@ from .moulds import BoxMould, CylinderMould, MeshMould, Mould, mould_from_dict
 from .random_sequential import RandomSequentialPacker
 from .specimen import load, save
 from .statistics import PackingReport, analyse
+from .wall_profile import WallProfile, wall_profile
 
 __all__ = [
     "BoxMould",
@@ -34,8 +35,10 @@ __all__ = [
     "PackingReport",
     "RandomSequentialPacker",
     "Uniform",
+    "WallProfile",
     "analyse",
     "load",
     "mould_from_dict",
     "save",
+    "wall_profile",
 ]

@@ -101,6 +101,22 @@ def _covered(points, pos, radius, lo, h, dims, cell_start, order):
     return hit
 
 
+def covered(points, pos, radius) -> np.ndarray:
+    """For each point (m, (n, 3)): whether it lies inside any of the spheres ``pos``,
+    ``radius`` (exact test over a cell list)."""
+    pts = np.ascontiguousarray(np.atleast_2d(np.asarray(points, float)))
+    pos = np.ascontiguousarray(pos, float)
+    radius = np.ascontiguousarray(radius, float)
+    if pts.shape[0] == 0 or radius.size == 0:
+        return np.zeros(pts.shape[0], bool)
+    h = 2.0 * float(radius.max())
+    lo = np.minimum(pos.min(axis=0), pts.min(axis=0)) - 1e-12
+    hi = np.maximum(pos.max(axis=0), pts.max(axis=0))
+    dims = np.maximum(np.ceil((hi - lo) / h).astype(np.int64), 1)
+    _, order, start = bin_by_cell(pos, lo, h, dims)
+    return _covered(pts, pos, radius, lo, h, dims, start, order)
+
+
 def solid_volume(pos, radius, mould: Mould, method: str = "analytic", *,
                  n_samples: int = 1_000_000, seed: int = 0) -> tuple[float, float]:
     """Solid volume (m^3) of the spheres' union inside the mould and its uncertainty (m^3).
@@ -123,14 +139,7 @@ def solid_volume(pos, radius, mould: Mould, method: str = "analytic", *,
     if method == "monte_carlo":
         n_samples = int(check_range("n_samples", n_samples, 1, None))
         rng = np.random.default_rng(seed)
-        pts = np.ascontiguousarray(mould.sample(n_samples, rng))
-        h = 2.0 * float(radius.max())
-        lo = np.minimum(pos.min(axis=0), pts.min(axis=0)) - 1e-12
-        hi = np.maximum(pos.max(axis=0), pts.max(axis=0))
-        dims = np.maximum(np.ceil((hi - lo) / h).astype(np.int64), 1)
-        _, order, start = bin_by_cell(pos, lo, h, dims)
-        hit = _covered(pts, pos, radius, lo, h, dims, start, order)
-        phi = float(hit.mean())
+        phi = float(covered(mould.sample(n_samples, rng), pos, radius).mean())
         se = math.sqrt(max(phi * (1.0 - phi), 0.0) / n_samples)
         return phi * mould.volume, se * mould.volume
     raise InputError(f"method = {method!r} is not one of ('analytic', 'monte_carlo')")

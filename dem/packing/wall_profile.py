@@ -1,0 +1,86 @@
+"""Solid fraction against the distance from a cylinder's walls: the layers a mould leaves.
+
+A mould orders the spheres next to it: the first layer lies flat against the wall, and
+the solid fraction oscillates over a few diameters before it settles at the bulk's. The
+profile is measured by Monte Carlo, uniform points in shells at a given distance from
+the curved wall (away from the ends) or from the end faces (away from the curved wall),
+counted when inside a sphere; each bin's standard error is ``sqrt(phi (1 - phi) / N)``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from ..validation import check_range
+from .base import Packing
+from .moulds import CylinderMould
+from .statistics import covered
+
+
+@dataclass(frozen=True)
+class WallProfile:
+    """Solid fraction (0-1) per bin of distance from a cylinder's walls (m)."""
+
+    edges: np.ndarray  # bin edges, distance from the wall (m)
+    lateral: np.ndarray  # from the curved wall, farther than edges[-1] from the ends
+    ends: np.ndarray  # from the two end faces, farther than edges[-1] from the curved wall
+    bulk: float  # farther than edges[-1] from every wall
+    error: float  # the largest standard error of a bin (fraction)
+
+    @property
+    def distance(self) -> np.ndarray:
+        """Bin centres (m)."""
+        return 0.5 * (self.edges[1:] + self.edges[:-1])
+
+    def layer(self, depth: float, which: str = "lateral") -> float:
+        """Mean solid fraction within ``depth`` (m) of the wall (``"lateral"`` or
+        ``"ends"``), the bins weighted by their width; ``depth`` is rounded to a bin edge."""
+        if which not in ("lateral", "ends"):
+            raise InputError(f"which = {which!r} is not one of ('lateral', 'ends')")
+        k = int(np.searchsorted(self.edges, depth - 1e-12))
+        k = min(max(k, 1), self.edges.size - 1)
+        w = np.diff(self.edges[:k + 1])
+        return float(np.sum(getattr(self, which)[:k] * w) / w.sum())
+
+
+def wall_profile(packing: Packing, depth: float | None = None, bins: int = 24, *,
+                 samples_per_bin: int = 100_000, seed: int = 0) -> WallProfile:
+    """The solid fraction of ``packing`` (in a :class:`CylinderMould`) against the
+    distance from its walls, in ``bins`` bins out to ``depth`` (m; default four mean
+    particle diameters, at most half the radius), and in the core beyond."""
+    mould = packing.mould
+    if not isinstance(mould, CylinderMould):
+        raise InputError(f"wall_profile needs a CylinderMould; got {type(mould).__name__}")
+    r_mean = float(np.mean(packing.radii))
+    R, H = mould.radius, mould.height
+    depth = min(8.0 * r_mean, 0.5 * R, 0.25 * H) if depth is None else float(depth)
+    check_range("depth", depth, 0.0, 0.9 * min(R, 0.5 * H), low_inclusive=False)
+    bins = int(check_range("bins", bins, 1, 10_000))
+    n = int(check_range("samples_per_bin", samples_per_bin, 100, None))
+    rng = np.random.default_rng(seed)
+    edges = np.linspace(0.0, depth, bins + 1)
+    pos, rad = packing.positions, packing.radii
+    base = mould.base
+
+    def fraction(rho_lo: float, rho_hi: float, z_lo: float, z_hi: float) -> float:
+        rho = np.sqrt(rng.uniform(rho_lo**2, rho_hi**2, n))  # uniform in the shell's volume
+        th = rng.uniform(0.0, 2.0 * math.pi, n)
+        z = rng.uniform(z_lo, z_hi, n)
+        pts = base + np.column_stack([rho * np.cos(th), rho * np.sin(th), z])
+        return float(covered(pts, pos, rad).mean())
+
+    lateral = np.array([fraction(R - b, R - a, depth, H - depth)
+                        for a, b in zip(edges[:-1], edges[1:])])
+    ends = np.empty(bins)
+    for k, (a, b) in enumerate(zip(edges[:-1], edges[1:])):  # both faces, half each
+        lo = fraction(0.0, R - depth, a, b)
+        hi = fraction(0.0, R - depth, H - b, H - a)
+        ends[k] = 0.5 * (lo + hi)
+    bulk = fraction(0.0, R - depth, depth, H - depth)
+    phis = np.concatenate([lateral, ends, [bulk]])
+    error = float(np.max(np.sqrt(phis * (1.0 - phis) / n)))
+    return WallProfile(edges, lateral, ends, bulk, error)

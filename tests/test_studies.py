@@ -169,6 +169,49 @@ def test_runner_caches_each_run_and_writes_the_page(tmp_path, monkeypatch):
         in text
 
 
+def test_a_moulded_run_keeps_its_cache_key_and_a_cored_one_has_its_own():
+    ref = studies.make_run("small", 0, {})
+    assert ref.specimen == "moulded"
+    # the key the reference run had before specimens had a kind (its cached results hold)
+    assert ref.key() == "57bea4586d1172dc"
+    cored = studies.make_run("small", 0, {}, specimen="cored")
+    assert cored.key() != ref.key() and "(cored)" in cored.label()
+    with pytest.raises(InputError, match="specimen = 'drilled' is not one of"):
+        studies.make_run("small", 0, {}, specimen="drilled")
+    p = studies.plan(["choices"], "thesis", noise_seeds=2)
+    assert [(r.packing, r.seed, r.specimen) for r in p.cored] == [(1, 0, "cored"),
+                                                                   (2, 1, "cored")]
+    assert not studies.plan(["nu_b"]).cored
+
+
+@pytest.mark.slow
+def test_cored_runs_measure_the_wall_layer_on_the_page(tmp_path, monkeypatch):
+    from dem.lab import specimens, wall_layer
+    from dem.lab.studies_report import write_report
+
+    monkeypatch.setitem(studies.SIZES, "tiny", (0.02, 0.04))
+    monkeypatch.setattr(studies, "CHOICES", {})
+    monkeypatch.setattr(specimens, "CORE_MARGIN", 0.01)
+    res = studies.run_studies(["choices"], "tiny", noise_seeds=2, cache=tmp_path / "c",
+                              processes=1, log=None)
+    assert len(res.plan.cored) == 2 and all(r in res.rows for r in res.plan.cored)
+    assert {res.rows[r]["specimen"] for r in res.plan.cored} == {"cored"}
+    assert {res.rows[r]["specimen"] for r in res.plan.packings} == {"moulded"}
+    moulded, cored = wall_layer.paired_rows(res)
+    assert len(cored) == 2 and cored[0]["particles"] != moulded[0]["particles"]
+    shift = wall_layer.shifts(res)
+    fc = np.mean([r["f_c (MPa)"] for r in cored]) / np.mean([r["f_c (MPa)"] for r in moulded])
+    assert shift["f_c (MPa)"] == pytest.approx(fc - 1, rel=1e-12)
+    assert set(res.walls) == {"moulded", "cored"}
+    assert 0.3 < res.walls["moulded"].bulk < 0.8
+    text = write_report(res, tmp_path / "out").read_text()
+    row = next(line for line in text.splitlines()
+               if line.startswith("| the layer at the mould wall |"))
+    assert "mean of 2 packings" in row and "solid fraction within one mean diameter" in row
+    assert (tmp_path / "out" / "studies-tiny-size" / "wall_profile.png").stat().st_size
+    assert "Cut from the bulk of a wider packing" in text
+
+
 def test_cli_names_the_bad_input_without_a_traceback(capsys, tmp_path):
     from dem.cli import main
     from dem.lab import studies_command

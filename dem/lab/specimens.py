@@ -96,20 +96,22 @@ def small_cylinder(seed: int = 1, cache: str | Path | None = None, diameter: flo
                            verbose=verbose, meanwhile=meanwhile)
 
 
-def cored_stock(diameter: float, height: float, margin: float = CORE_MARGIN
+def cored_stock(diameter: float, height: float, margin: float | None = None
                 ) -> CylinderMould:
-    """The mould of the stock a :func:`cored_cylinder` is cut from."""
+    """The mould of the stock a :func:`cored_cylinder` is cut from (``margin`` in m,
+    default :data:`CORE_MARGIN`)."""
     check_positive("diameter", diameter)
-    check_positive("margin", margin)
+    margin = float(check_positive("margin", CORE_MARGIN if margin is None else margin))
     return CylinderMould(diameter + 2.0 * margin, height)
 
 
-def cored_cylinder(diameter: float, height: float, *, margin: float = CORE_MARGIN,
+def cored_cylinder(diameter: float, height: float, *, margin: float | None = None,
                    seed: int = 1, cache: str | Path | None = None, verbose: bool = False
                    ) -> Packing:
     """A ``diameter`` x ``height`` cylinder (m) cut from the bulk of a wider one.
 
-    The stock (:func:`cored_stock`: ``margin`` wider on each side, the same height) is
+    The stock (:func:`cored_stock`: ``margin`` wider on each side, default
+    :data:`CORE_MARGIN`, the same height) is
     packed with the thesis' radii in its mould (or read from ``cache``); the spheres whose
     centres lie within ``diameter / 2`` of its axis are kept. The core has the mould's
     end faces but no mould wall at its side: its side is a cut through the packing, out of

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.figures import pyplot, save_figure
+from . import wall_layer
 from .diagnostics import THESIS_BONDS_PER_PARTICLE as THESIS_BPP
 from .studies import CHOICES, SIZES, StudyResults
 from .study_trends import agrees, band, shape
@@ -504,7 +505,7 @@ def _pair(res: StudyResults, run_a, run_b, key: str) -> float:
     return a[key] / b[key] - 1.0
 
 
-def _gaps_section(res: StudyResults) -> list[str]:
+def _gaps_section(res: StudyResults, fig_dir: Path, rel: str) -> list[str]:
     """The reference case against the thesis: each candidate cause of the gap, measured."""
     from .studies import make_run
 
@@ -544,6 +545,10 @@ def _gaps_section(res: StudyResults) -> list[str]:
                      f"+/- {100 * cov_f:.1f} %", f"+/- {100 * cov_e:.1f} %",
                      f"+/- {100 * cov_n:.1f} %"))
     rows += _size_rows(res, packs)
+    wall = wall_layer.shifts(res)
+    if wall:
+        rows.append(("the layer at the mould wall", wall_layer.describe(res),
+                     *(_pct(wall[k]) for k in (fc, ec, nu))))
     bpp_share = float("nan")  # E_c's change with the thesis' bonds per particle
     bpp = ref.get("bonds_per_particle")
     xs, ys = [], []
@@ -577,8 +582,15 @@ def _gaps_section(res: StudyResults) -> list[str]:
              "how far it moves our value):", "",
              "| cause | measured as | f_c | E_c(0.4) | nu(0.4) |", "|---|---|---|---|---|"]
     lines += [f"| {a} | {b} | {c} | {d} | {e} |" for a, b, c, d, e in rows]
+    if res.walls:
+        d, h = SIZES[size]
+        wall_layer.plot_wall_profiles(res.walls, fig_dir / "wall_profile.png",
+                                      f"Packing 1, {1e3 * d:.0f} x {1e3 * h:.0f} mm: the "
+                                      "layers at the walls")
+        lines += ["", f"![solid fraction against the distance from the wall]({rel}/"
+                  "wall_profile.png)"]
     lines += _accounted(packs, bpp_share, res)
-    lines += _strength_left(packs, moves, res)
+    lines += _strength_left(packs, moves, res, wall.get(fc))
     note = study_notes(size=size).get("gaps")
     if note:
         lines += ["", f"**Reading it.** {note.strip()}"]
@@ -606,12 +618,13 @@ GAP_CHOICES = (
 _NOT_THE_THESIS = ("plate friction", "strength draw")
 
 
-def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults
-                   ) -> list[str]:
+def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults,
+                   cored: float | None = None) -> list[str]:
     """What is known of the strength gap: which measured choices move f_c beyond the
-    scatter between packings, and the size effect."""
+    scatter between packings, the size effect, and (``cored``: f_c's change from the
+    moulded packings to their cores) the layer at the mould wall."""
     fc = "f_c (MPa)"
-    if not packs or not moves:
+    if not packs or (not moves and cored is None):
         return []
     th = thesis_reference()["f_c"]
     mean = float(np.mean([r[fc] for r in packs]))
@@ -642,16 +655,29 @@ def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults
                  "draw also takes E_c(0.4) down with f_c. ")
     for _other, d1, d2, f1, f2, _, core, _ in _size_effect(res, packs):
         text += (f"Our f_c grows with the specimen: {f1:.2f} MPa at {d1:.0f} mm against "
-                 f"{f2:.2f} at {d2:.0f} mm, as if a ring at the mould wall carried no load "
-                 f"around a core of {core:.1f} MPa (table above); the thesis, with one "
+                 f"{f2:.2f} at {d2:.0f} mm, as if a ring at the specimen's side carried no "
+                 f"load around a core of {core:.1f} MPa (table above); the thesis, with one "
                  "size, does not test this. ")
+    wall_ruled_out = cored is not None and abs(cored) <= band
+    if cored is not None:
+        n = len(wall_layer.paired_rows(res)[1])
+        text += (f"Cut from the bulk of a wider packing, with no mould wall at its side, the "
+                 f"same size of specimen gives f_c {_pct(cored)} from the moulded ones (mean "
+                 f"of {n} packings), "
+                 + ("within twice the scatter between packings: the layer the mould orders "
+                    "carries its share as a cut through the bulk does, so the ring is the "
+                    "surface any specimen has, moulded (as the thesis') or cut, not the "
+                    "mould's ordering. " if wall_ruled_out else
+                    "beyond twice the scatter between packings: the layer the mould orders "
+                    "moves f_c. "))
     if abs(mean / th - 1) <= max(band, 0.05):
         text += (f"The gap is within {100 * max(band, 0.05):.0f} % (the target, or twice the "
                  "scatter between packings), so there is nothing to trace at this size.")
     else:
         text += ("No model input measured here accounts for the gap: it stays open, with "
-                 "the layer at the mould wall and the thesis' own implementation of the "
-                 "contact and the draw as the candidates left.")
+                 + ("" if wall_ruled_out else "the layer at the mould wall and ")
+                 + "the thesis' own implementation of the contact and the draw as the "
+                 "candidates left.")
     return ["", text]
 
 
@@ -706,7 +732,7 @@ def _strain_at_peak(packs: list[dict], th: dict) -> list[str]:
 
 
 def wall_ring(d1: float, f1: float, d2: float, f2: float) -> tuple[float, float]:
-    """The ring at the mould wall that carries no load, fitted to the strength ``f1`` at
+    """The ring at the specimen's side that carries no load, fitted to the strength ``f1`` at
     diameter ``d1`` and ``f2`` at ``d2``: ``f(D) = f_core (1 - 4 t / D)`` (the ring's
     share of the nominal area, to first order in ``t / D``). Returns ``(t, f_core)``, ``t``
     in the unit of the diameters."""
@@ -741,7 +767,7 @@ def _size_rows(res: StudyResults, packs: list[dict]) -> list[tuple]:
     d_th = 1e3 * SIZES["thesis"][0]
     return [(f"specimen size ({d1:.0f} against {d2:.0f} mm)",
              f"f_c {f1:.2f} against {f2:.2f} MPa (means of the packings): as if a ring of "
-             f"{t:.2f} mm at the mould wall carried no load around a core of {core:.1f} MPa, "
+             f"{t:.2f} mm at the side carried no load around a core of {core:.1f} MPa, "
              f"f(D) = f_core (1 - 4 t / D); a ring of {t_th:.2f} mm would give the thesis' "
              f"{th:g} MPa at {d_th:.0f} mm", _pct(f1 / f2 - 1), "-", "-")
             for _, d1, d2, f1, f2, t, core, t_th in _size_effect(res, packs)]
@@ -820,7 +846,7 @@ def write_report(res: StudyResults, out: str | Path, *, command: str = "dem stud
         summaries.append(summ)
     body += _ratio_section(res, fig_dir, rel)
     body += _choices_section(res)
-    body += _gaps_section(res)
+    body += _gaps_section(res, fig_dir, rel)
     body += _calibration_section(res, fig_dir, rel)
     body = _fabric_section(res, fig_dir, rel) + body
     for s in thesis_studies().values():

@@ -30,6 +30,7 @@ class WallProfile:
     ends: np.ndarray  # from the two end faces, farther than edges[-1] from the curved wall
     bulk: float  # farther than edges[-1] from every wall
     error: float  # the largest standard error of a bin (fraction)
+    r_mean: float  # the packing's mean particle radius (m)
 
     @property
     def distance(self) -> np.ndarray:
@@ -37,14 +38,13 @@ class WallProfile:
         return 0.5 * (self.edges[1:] + self.edges[:-1])
 
     def layer(self, depth: float, which: str = "lateral") -> float:
-        """Mean solid fraction within ``depth`` (m) of the wall (``"lateral"`` or
-        ``"ends"``), the bins weighted by their width; ``depth`` is rounded to a bin edge."""
+        """Mean solid fraction within ``depth`` (m, at most the profile's) of the wall
+        (``"lateral"`` or ``"ends"``): the profile, constant over each bin, integrated."""
         if which not in ("lateral", "ends"):
             raise InputError(f"which = {which!r} is not one of ('lateral', 'ends')")
-        k = int(np.searchsorted(self.edges, depth - 1e-12))
-        k = min(max(k, 1), self.edges.size - 1)
-        w = np.diff(self.edges[:k + 1])
-        return float(np.sum(getattr(self, which)[:k] * w) / w.sum())
+        check_range("depth", depth, 0.0, float(self.edges[-1]), low_inclusive=False)
+        w = np.clip(np.minimum(self.edges[1:], depth) - self.edges[:-1], 0.0, None)
+        return float(np.sum(getattr(self, which) * w) / w.sum())
 
 
 def wall_profile(packing: Packing, depth: float | None = None, bins: int = 24, *,
@@ -83,4 +83,4 @@ def wall_profile(packing: Packing, depth: float | None = None, bins: int = 24, *
     bulk = fraction(0.0, R - depth, depth, H - depth)
     phis = np.concatenate([lateral, ends, [bulk]])
     error = float(np.max(np.sqrt(phis * (1.0 - phis) / n)))
-    return WallProfile(edges, lateral, ends, bulk, error)
+    return WallProfile(edges, lateral, ends, bulk, error, r_mean)

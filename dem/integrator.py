@@ -102,3 +102,15 @@ def nonfinite_particles(pos, vel, omega, force, torque):
         if not math.isfinite(s):
             out.append(p)
     return out
+
+
+@nb.njit(cache=True)
+def kinetic_energy_sum(mass, vel, inertia, omega):
+    """Translational plus rotational kinetic energy (J) of spheres: ``sum 1/2 m |v|^2 +
+    1/2 I |w|^2`` in one pass."""
+    e = 0.0
+    for p in range(mass.shape[0]):
+        v2 = vel[p, 0] * vel[p, 0] + vel[p, 1] * vel[p, 1] + vel[p, 2] * vel[p, 2]
+        w2 = omega[p, 0] * omega[p, 0] + omega[p, 1] * omega[p, 1] + omega[p, 2] * omega[p, 2]
+        e += mass[p] * v2 + inertia[p] * w2
+    return 0.5 * e

@@ -12,7 +12,12 @@ import numpy as np
 from .breakage import BreakageLog, particle_damage
 from .errors import InputError, InstabilityError, NotStaticError
 from .fused import MIN_CHUNK, fused_runner, steps_to_next_operation
-from .integrator import leapfrog_parallel, leapfrog_serial, nonfinite_particles
+from .integrator import (
+    kinetic_energy_sum,
+    leapfrog_parallel,
+    leapfrog_serial,
+    nonfinite_particles,
+)
 from .loads import PointLoad
 from .parallel import PARALLEL_PARTICLES
 from .pipeline import BondForces, Gravity, Pipeline, PointLoads, ResetLoads, Stage
@@ -546,6 +551,6 @@ class Simulation:
         return np.concatenate(parts) if parts else np.zeros(0, np.int8)
 
     def kinetic_energy(self) -> float:
+        """Translational plus rotational kinetic energy of the particles (J)."""
         st = self.state
-        return float(0.5 * np.sum(st.mass * np.sum(st.vel**2, 1))
-                     + 0.5 * np.sum(st.inertia * np.sum(st.omega**2, 1)))
+        return float(kinetic_energy_sum(st.mass, st.vel, st.inertia, st.omega))

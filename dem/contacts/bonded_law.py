@@ -387,6 +387,10 @@ class BondedLaw:
             s = self.stresses()
         except NotImplementedError:
             return None
+        return self.utilisation_of(s)
+
+    def utilisation_of(self, s: np.ndarray) -> np.ndarray | None:
+        """:meth:`utilisation_now` from stresses ``s`` that :meth:`stresses` gave (Pa)."""
         strength = self.strengths()
         if strength is None or not np.isfinite(strength).any():
             return None

@@ -69,11 +69,14 @@ def bond_stresses(law) -> np.ndarray | None:
         return None
 
 
-def bond_utilisation(law) -> np.ndarray | None:
+def bond_utilisation(law, stresses: np.ndarray | None = None) -> np.ndarray | None:
     """Largest ratio of stress to strength per bond over the law's failure modes (0 =
     unloaded, 1 = about to break); ``None`` when the law reports no stresses or has no
-    finite strength (:meth:`dem.BondedLaw.utilisation_now`)."""
-    return law.utilisation_now()
+    finite strength (:meth:`dem.BondedLaw.utilisation_now`). ``stresses``: what
+    :func:`bond_stresses` gave now, not computed again."""
+    if stresses is None:
+        return law.utilisation_now()
+    return law.utilisation_of(stresses)
 
 
 def bond_stress_magnitude(law) -> np.ndarray | None:

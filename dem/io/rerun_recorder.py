@@ -72,7 +72,7 @@ def bond_values(laws) -> tuple[np.ndarray, np.ndarray]:
             s3 = np.column_stack([np.maximum(s[:, 0], 0.0), np.maximum(-s[:, 0], 0.0), s[:, 1]])
         else:
             s3 = s
-        u = bond_utilisation(law)
+        u = None if s is None else bond_utilisation(law, s)
         if u is None:
             m = float(np.max(s3)) if s3.size else 0.0
             u = s3.max(axis=1) / m if m > 0 else np.zeros(n)

@@ -91,6 +91,7 @@ def main(argv: list[str]) -> int:
     test.run(StopCriteria(max_steps=1), chunk=test.sample_every)
     test.bonds.end_loads()
     test.bonds.local_forces()
+    test.sim.kinetic_energy()  # the recording's
     return 0
 
 

@@ -50,7 +50,8 @@ CHOICES = {"dt 2e-7 s": {"dt": 2e-7}, "strain rate 0.5 /s": {"strain_rate": 0.5}
            "incremental TBBM (the thesis' scheme)": {"formulation": "incremental"},
            "clipped (\"capped\") strength draw": {"strengths": "capped"},
            "no plate friction": {"mu_pg": 0.0},
-           "contacts on the full overlap after a break": {"reference_overlap": "none"}}
+           "contacts on the full overlap after a break": {"reference_overlap": "none"},
+           "plates 10 times stiffer": {"E_g": 2000e9}}
 #: the specimens a run can be made on: packed in its mould, or cut from the bulk of a
 #: wider packing (:func:`dem.lab.specimens.cored_cylinder`: no mould wall at its side)
 SPECIMENS = ("moulded", "cored")

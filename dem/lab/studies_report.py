@@ -614,7 +614,10 @@ GAP_CHOICES = (
      "half the loading rate"),
     ("contact reference overlap", "contacts on the full overlap after a break",
      "contacts on the full overlap after a break against the overlap at bonding",
-     "contacts on the full overlap after a break"))
+     "contacts on the full overlap after a break"),
+    ("plate stiffness", "plates 10 times stiffer",
+     "E_g 2,000 against the thesis' 200 GPa (same packing and draw)",
+     "plates 10 times stiffer"))
 _NOT_THE_THESIS = ("plate friction", "strength draw")
 
 

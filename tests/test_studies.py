@@ -208,6 +208,8 @@ def test_cored_runs_measure_the_wall_layer_on_the_page(tmp_path, monkeypatch):
     row = next(line for line in text.splitlines()
                if line.startswith("| the layer at the mould wall |"))
     assert "mean of 2 packings" in row and "solid fraction within one mean diameter" in row
+    nu = [np.mean([r["nu(0.4) gauge"] for r in rows]) for rows in (cored, moulded)]
+    assert f"gauge's axial strain {nu[0]:.3f} against {nu[1]:.3f}" in row
     assert (tmp_path / "out" / "studies-tiny-size" / "wall_profile.png").stat().st_size
     assert "Cut from the bulk of a wider packing" in text
 

@@ -50,6 +50,12 @@ def describe(res) -> str:
             f"mean of {len(cored)} packings against the same packings moulded: f_c "
             + ", ".join(f"{r[fc]:.2f}" for r in cored) + " against "
             + ", ".join(f"{r[fc]:.2f}" for r in moulded) + " MPa")
+    gauge = "nu(0.4) gauge"
+    if all(gauge in r for r in moulded + cored):
+        a = float(np.mean([r[gauge] for r in cored]))
+        b = float(np.mean([r[gauge] for r in moulded]))
+        text += (f"; nu(0.4) with the middle-third gauge's axial strain {a:.3f} against "
+                 f"{b:.3f} ({100 * (a / b - 1):+.1f} %)")
     walls = res.walls
     if "moulded" in walls:
         w = walls["moulded"]

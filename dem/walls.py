@@ -94,6 +94,16 @@ class PlaneWall(Wall):
         return self.point
 
 
+#: a box's corners (in units of its extents, about its centre) and its triangles, wound
+#: outwards, in the order of ``trimesh.creation.box`` (tests/test_walls.py compares them)
+_BOX_CORNERS = np.array([[-0.5, -0.5, -0.5], [-0.5, -0.5, 0.5], [-0.5, 0.5, -0.5],
+                         [-0.5, 0.5, 0.5], [0.5, -0.5, -0.5], [0.5, -0.5, 0.5],
+                         [0.5, 0.5, -0.5], [0.5, 0.5, 0.5]])
+_BOX_FACES = np.array([[1, 3, 0], [4, 1, 0], [0, 3, 2], [2, 4, 0], [1, 7, 3], [5, 1, 4],
+                       [5, 7, 1], [3, 7, 2], [6, 4, 2], [2, 7, 6], [6, 5, 4], [7, 5, 6]],
+                      dtype=np.int64)
+
+
 class MeshWall(Wall):
     """Rigid triangle mesh: a ``trimesh.Trimesh`` or ``(vertices, faces)``.
 
@@ -149,13 +159,14 @@ class MeshWall(Wall):
 
     @classmethod
     def box(cls, extents, center=(0.0, 0.0, 0.0), **kw) -> MeshWall:
-        """Closed box of the given ``extents`` (m) centred at ``center``."""
-        import trimesh
-
-        ext = check_range("box extents", extents, 0.0, None, low_inclusive=False)
-        mesh = trimesh.creation.box(extents=ext)
-        mesh.apply_translation(np.asarray(center, float))
-        return cls(mesh, **kw)
+        """Closed box of the given ``extents`` (m) centred at ``center``: the vertices
+        and triangles of ``trimesh.creation.box``, built without importing trimesh (half
+        a second, for twelve triangles)."""
+        ext = check_shape("box extents", extents, (3,))
+        check_range("box extents", ext, 0.0, None, low_inclusive=False)
+        c = check_shape("box center", center, (3,))
+        check_range("box center", c)
+        return cls((_BOX_CORNERS * ext + c, _BOX_FACES.copy()), **kw)
 
     @classmethod
     def cylinder(cls, radius: float, height: float, center=(0.0, 0.0, 0.0),

@@ -172,3 +172,24 @@ def test_wall_input_errors():
                                      walls=[PlaneWall((0, 0, 0), (0, 0, 1), material=2)]))
     with pytest.raises(dem.InputError, match="material of wall"):
         sim.run(1)
+
+
+def test_box_is_trimesh_box_to_the_bit_without_importing_it():
+    for ext, centre in (((0.0625, 0.0625, 0.00625), (0.0, 0.0, -0.003125)),
+                        ((0.1, 0.07, 0.013), (0.012, -0.3, 1.7)),
+                        ((2.0, 3.0, 4.0), (0.0, 0.0, 0.0))):
+        ours = MeshWall.box(ext, center=centre)
+        ref = trimesh.creation.box(extents=ext)
+        ref.apply_translation(np.asarray(centre, float))
+        assert np.array_equal(ours.vertices0, ref.vertices)
+        assert np.array_equal(ours.faces, ref.faces)
+        # every face wound outwards: its normal points away from the centre
+        a, b, c = (ours.vertices0[ours.faces[:, k]] for k in range(3))
+        normal = np.cross(b - a, c - a)
+        assert np.all(np.einsum("ij,ij->i", normal, a + b + c - 3 * np.asarray(centre)) > 0)
+    with pytest.raises(dem.InputError, match="box extents"):
+        MeshWall.box((0.1, 0.0, 0.1))
+    with pytest.raises(dem.InputError, match="box extents"):
+        MeshWall.box((0.1, 0.1))
+    with pytest.raises(dem.InputError, match="box center"):
+        MeshWall.box((0.1, 0.1, 0.1), center=(0.0, np.nan, 0.0))

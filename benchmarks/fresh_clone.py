@@ -4,8 +4,9 @@ Clones this repository into a temporary folder and runs the README's main-job co
 there (its first code line, or ``--command``), each ``&&`` part timed on its own, with
 empty caches (a fresh ``NUMBA_CACHE_DIR``, ``DEM_CACHE``, ``DEM_LOOPS_DIR`` and
 ``XDG_CACHE_HOME``, so uv's package cache is empty too); then runs its last part (``dem
-compress``) again (``--runs``) to time the next run, with the caches now warm. Prints one
-JSON line per run with the machine's load before and after. pip's own download cache is
+compress``) again (``--runs``) to time the next run, with the caches now warm, each run
+split into its phases (:func:`benchmarks.next_run.phases`). Prints one JSON line per run
+with the machine's load before and after. pip's own download cache is
 the user's, as on a machine that has installed packages before; ``--no-pip-cache``
 empties it too.
 """
@@ -19,6 +20,8 @@ import subprocess
 import tempfile
 import time
 from pathlib import Path
+
+from benchmarks.next_run import phases
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -63,9 +66,11 @@ def main(argv=None) -> int:
         t_clone = _timed(f"git clone -q {ROOT} {clone}", tmp, env)
         setup = {part: round(_timed(part, clone, env), 1) for part in parts[:-1]}
         for k in range(a.runs):
-            t_run = _timed(parts[-1], clone, env)
-            row = {"run": k + 1, "dem_compress_s": round(t_run, 1), "load_before": load0,
-                   "load_after": os.getloadavg()[0], "cores": os.cpu_count()}
+            split = phases(parts[-1], str(clone), env)  # each printed line timestamped
+            t_run = split.pop("total_s")
+            row = {"run": k + 1, "dem_compress_s": round(t_run, 1), "phases_s": split,
+                   "load_before": load0, "load_after": os.getloadavg()[0],
+                   "cores": os.cpu_count()}
             if k == 0:
                 row.update(command=command, clone_s=round(t_clone, 1), setup_s=setup,
                            total_s=round(t_clone + sum(setup.values()) + t_run, 1))

@@ -24,23 +24,31 @@ import sys
 import tempfile
 import time
 
-#: phase -> the start of the line that ends it (the crush: its last progress line)
-MARKS = {"start, imports, specimen": "specimen ready", "build": "seed 0: crushing",
-         "first 1000 steps": "  loaded", "crush": "  step ", "outputs": "outputs in"}
+#: phase -> the starts of the line that ends it (the crush: its last progress line)
+MARKS = {"start, imports, specimen": ("specimen ready",), "build": ("seed 0: crushing",),
+         "first 1000 steps": ("  loaded", "  compiled"), "crush": ("  step ",),
+         "outputs": ("outputs in",)}
 
 
 def one_run(out: str) -> dict:
     """Run ``dem compress --out out`` once; the seconds of each phase."""
+    return phases([sys.executable, "-m", "dem.cli", "compress", "--out", out])
+
+
+def phases(command: list[str] | str, cwd: str | None = None, env: dict | None = None
+           ) -> dict:
+    """Run ``command`` (a ``dem compress``; a string runs in the shell), timestamping the
+    lines it prints; the seconds of each phase of :data:`MARKS` and the total."""
     t0 = time.perf_counter()
-    p = subprocess.Popen([sys.executable, "-m", "dem.cli", "compress", "--out", out],
-                         stdout=subprocess.PIPE, text=True, bufsize=1)
+    p = subprocess.Popen(command, stdout=subprocess.PIPE, text=True, bufsize=1, cwd=cwd,
+                         env=env, shell=isinstance(command, str))
     seen: dict[str, float] = {}
     for line in p.stdout:
-        for phase, mark in MARKS.items():
-            if line.startswith(mark) and (phase not in seen or phase == "crush"):
+        for phase, marks in MARKS.items():
+            if line.startswith(marks) and (phase not in seen or phase == "crush"):
                 seen[phase] = time.perf_counter() - t0
     if p.wait():
-        raise SystemExit(f"dem compress failed (exit {p.returncode})")
+        raise SystemExit(f"{command} failed (exit {p.returncode})")
     seen["exit"] = time.perf_counter() - t0
     row, last = {}, 0.0
     for phase in [*MARKS, "exit"]:

@@ -169,13 +169,18 @@ def test_runner_caches_each_run_and_writes_the_page(tmp_path, monkeypatch):
         in text
 
 
-def test_a_moulded_run_keeps_its_cache_key_and_a_cored_one_has_its_own():
+def test_a_moulded_run_keeps_its_cache_key_and_a_cored_one_has_its_own(monkeypatch):
     ref = studies.make_run("small", 0, {})
     assert ref.specimen == "moulded"
     # the key the reference run had before specimens had a kind (its cached results hold)
     assert ref.key() == "57bea4586d1172dc"
     cored = studies.make_run("small", 0, {}, specimen="cored")
     assert cored.key() != ref.key() and "(cored)" in cored.label()
+    from dem.lab import specimens
+
+    key = cored.key()
+    monkeypatch.setattr(specimens, "CORE_MARGIN", 0.03)  # other cores: other results
+    assert cored.key() != key and ref.key() == "57bea4586d1172dc"
     with pytest.raises(InputError, match="specimen = 'drilled' is not one of"):
         studies.make_run("small", 0, {}, specimen="drilled")
     p = studies.plan(["choices"], "thesis", noise_seeds=2)
@@ -207,7 +212,8 @@ def test_cored_runs_measure_the_wall_layer_on_the_page(tmp_path, monkeypatch):
     text = write_report(res, tmp_path / "out").read_text()
     row = next(line for line in text.splitlines()
                if line.startswith("| the layer at the mould wall |"))
-    assert "mean of 2 packings" in row and "solid fraction within one mean diameter" in row
+    assert "each of the 2 moulded specimens' seeds" in row
+    assert "solid fraction within one mean diameter" in row and "different model" not in row
     nu = [np.mean([r["nu(0.4) gauge"] for r in rows]) for rows in (cored, moulded)]
     assert f"gauge's axial strain {nu[0]:.3f} against {nu[1]:.3f}" in row
     assert (tmp_path / "out" / "studies-tiny-size" / "wall_profile.png").stat().st_size

@@ -32,6 +32,10 @@ def test_covered_is_the_inside_of_the_spheres():
     pts = np.array([[0.99, 0, 0], [1.01, 0, 0], [3.0, 0.49, 0], [3.0, 0.51, 0], [2, 2, 2]])
     assert covered(pts, pos, rad).tolist() == [True, False, True, False, False]
     assert covered(np.empty((0, 3)), pos, rad).size == 0
+    with pytest.raises(InputError, match="points"):
+        covered(np.zeros((4, 2)), pos, rad)
+    with pytest.raises(InputError, match="radius"):
+        covered(pts, pos, rad[:1])
 
 
 def test_profile_of_a_cubic_lattice_against_its_closed_form():
@@ -60,6 +64,19 @@ def test_profile_of_a_cubic_lattice_against_its_closed_form():
     assert np.allclose(w.distance, [0.25e-3, 0.75e-3, 1.25e-3, 1.75e-3])
 
 
+def test_layer_means_weigh_the_rings_by_their_volume():
+    from dem.packing import WallProfile
+
+    w = WallProfile(edges=np.array([0.0, 1e-3, 2e-3]), lateral=np.array([1.0, 0.0]),
+                    ends=np.array([1.0, 0.0]), bulk=0.6, error=0.0, r_mean=1e-3, radius=3e-3)
+    # rings 3-2 mm and 2-1 mm from the axis: volumes in the ratio 5 : 3
+    assert w.layer(2e-3) == pytest.approx(5 / 8, rel=1e-12)
+    assert w.layer(1.5e-3) == pytest.approx(5 / (5 + 1.75), rel=1e-12)  # 2-1.5 mm: 1.75
+    assert w.layer(2e-3, "ends") == pytest.approx(0.5, rel=1e-12)  # slabs of equal volume
+    with pytest.raises(InputError, match="depth"):
+        w.layer(3e-3)
+
+
 def test_profile_refuses_what_it_cannot_measure():
     pk = _cubic_lattice(R=0.01, H=0.01)
     with pytest.raises(InputError, match="depth"):
@@ -75,24 +92,31 @@ def test_profile_refuses_what_it_cannot_measure():
 
 
 def test_a_core_is_the_middle_of_a_wider_packing(tmp_path):
+    from dem.lab.specimens import packed_specimen
+    from dem.packing.statistics import solid_volume
+
     core = cored_cylinder(0.02, 0.02, margin=0.01, seed=2, cache=tmp_path)
     stock_mould = cored_stock(0.02, 0.02, margin=0.01)
     assert stock_mould.diameter == pytest.approx(0.04)
     assert specimen_path(stock_mould, tmp_path, seed=2).exists()  # the stock is cached
+    # the core is exactly the stock's spheres whose centres lie within its radius
+    stock = packed_specimen(stock_mould, seed=2, cache=tmp_path)
+    inside = np.hypot(stock.positions[:, 0], stock.positions[:, 1]) <= 0.01
+    assert 0 < inside.sum() < stock.n and core.n == int(inside.sum())
+    assert np.array_equal(core.positions, stock.positions[inside])
+    assert np.array_equal(core.radii, stock.radii[inside])
     rho = np.hypot(core.positions[:, 0], core.positions[:, 1])
-    assert rho.max() <= 0.01 and np.any(rho + core.radii > 0.01)  # cut spheres stand out
+    assert np.any(rho + core.radii > 0.01)  # cut spheres stand out of the core
     assert isinstance(core.mould, CylinderMould) and core.mould.diameter == 0.02
-    kept, of = core.report.packer["cored_particles_of_stock"]
-    assert kept == core.n and of > 2 * kept
-    assert core.report.n_particles == core.n
+    assert core.report.packer["cored_particles_of_stock"] == [core.n, stock.n]
+    # its report is the core's: the porosity inside the core's cylinder (analytic), as
+    # uniform points in that cylinder count it (a wrong mould would be far off)
+    vs, se = solid_volume(core.positions, core.radii, core.mould, "monte_carlo",
+                          n_samples=400_000)
+    assert core.report.porosity == pytest.approx(1 - vs / core.mould.volume, abs=0.01)
     # the same core again, from the cached stock, bit for bit
     again = cored_cylinder(0.02, 0.02, margin=0.01, seed=2, cache=tmp_path)
     assert np.array_equal(again.positions, core.positions)
-    # across the cut the spheres standing out fill what the cut-off ones leave: the core's
-    # porosity is the stock's bulk one, not the moulded wall layer's looser one
-    bulk = wall_profile(cored_cylinder(0.02, 0.02, margin=0.01, seed=2, cache=tmp_path),
-                        samples_per_bin=20_000)
-    assert abs((1 - core.report.porosity) - bulk.bulk) < 0.05
     with pytest.raises(InputError, match="margin"):
         cored_stock(0.02, 0.02, margin=-1.0)
 

@@ -140,6 +140,10 @@ class Run:
                 "material": mat, "stop": STOP.__dict__}
         if self.specimen != "moulded":  # the moulded runs cached before keep their keys
             desc["specimen"] = self.specimen
+        if self.specimen == "cored":
+            from .specimens import CORE_MARGIN
+
+            desc["core_margin_m"] = CORE_MARGIN
         return hashlib.sha1(json.dumps(desc, sort_keys=True, default=str).encode()
                             ).hexdigest()[:16]
 

@@ -47,9 +47,12 @@ def describe(res) -> str:
     fc = METRICS[0]
     text = (f"a core of the same size cut from the bulk of a cylinder {2e3 * CORE_MARGIN:.0f}"
             " mm wider (the spheres whose centres lie inside, the mould's end faces kept), "
-            f"mean of {len(cored)} packings against the same packings moulded: f_c "
+            f"packed with each of the {len(cored)} moulded specimens' seeds (so other "
+            "packings, and only the scatter between packings to compare with): f_c "
             + ", ".join(f"{r[fc]:.2f}" for r in cored) + " against "
             + ", ".join(f"{r[fc]:.2f}" for r in moulded) + " MPa")
+    if len({r.get("code") for r in moulded + cored}) > 1:
+        text += " (the moulded runs and the cores were cached from different model source)"
     gauge = "nu(0.4) gauge"
     if all(gauge in r for r in moulded + cored):
         a = float(np.mean([r[gauge] for r in cored]))
@@ -59,7 +62,7 @@ def describe(res) -> str:
     walls = res.walls
     if "moulded" in walls:
         w = walls["moulded"]
-        d = 2.0 * w.r_mean  # one mean diameter: the first layer
+        d = min(2.0 * w.r_mean, float(w.edges[-1]))  # one mean diameter: the first layer
         text += (f"; solid fraction within one mean diameter ({1e3 * d:.1f} mm) of the "
                  f"moulded side wall {w.layer(d):.3f}, of its end faces "
                  f"{w.layer(d, 'ends'):.3f}, the bulk {w.bulk:.3f}")

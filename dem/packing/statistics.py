@@ -39,7 +39,7 @@ import numpy as np
 
 from ..bonding import bond_pairs
 from ..errors import InputError
-from ..validation import check_positive, check_range
+from ..validation import check_positive, check_range, check_shape
 from .moulds import Mould
 from .neighbours import bin_by_cell, neighbour_list, pairs_from_csr
 
@@ -104,9 +104,10 @@ def _covered(points, pos, radius, lo, h, dims, cell_start, order):
 def covered(points, pos, radius) -> np.ndarray:
     """For each point (m, (n, 3)): whether it lies inside any of the spheres ``pos``,
     ``radius`` (exact test over a cell list)."""
-    pts = np.ascontiguousarray(np.atleast_2d(np.asarray(points, float)))
-    pos = np.ascontiguousarray(pos, float)
-    radius = np.ascontiguousarray(radius, float)
+    pts = np.ascontiguousarray(check_shape("points", np.atleast_2d(np.asarray(points, float)),
+                                           (-1, 3)))
+    pos = np.ascontiguousarray(check_shape("pos", pos, (-1, 3)))
+    radius = np.ascontiguousarray(check_shape("radius", radius, (pos.shape[0],)))
     if pts.shape[0] == 0 or radius.size == 0:
         return np.zeros(pts.shape[0], bool)
     h = 2.0 * float(radius.max())

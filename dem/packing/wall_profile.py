@@ -31,6 +31,7 @@ class WallProfile:
     bulk: float  # farther than edges[-1] from every wall
     error: float  # the largest standard error of a bin (fraction)
     r_mean: float  # the packing's mean particle radius (m)
+    radius: float  # the cylinder's radius (m)
 
     @property
     def distance(self) -> np.ndarray:
@@ -39,11 +40,17 @@ class WallProfile:
 
     def layer(self, depth: float, which: str = "lateral") -> float:
         """Mean solid fraction within ``depth`` (m, at most the profile's) of the wall
-        (``"lateral"`` or ``"ends"``): the profile, constant over each bin, integrated."""
+        (``"lateral"`` or ``"ends"``): the profile, constant over each bin, integrated over
+        the volume (each bin's ring of the side wall, or slab at the ends)."""
         if which not in ("lateral", "ends"):
             raise InputError(f"which = {which!r} is not one of ('lateral', 'ends')")
         check_range("depth", depth, 0.0, float(self.edges[-1]), low_inclusive=False)
-        w = np.clip(np.minimum(self.edges[1:], depth) - self.edges[:-1], 0.0, None)
+        a = self.edges[:-1]
+        b = np.maximum(np.minimum(self.edges[1:], depth), a)
+        if which == "lateral":  # a ring's volume goes as (R - a)^2 - (R - b)^2
+            w = (self.radius - a) ** 2 - (self.radius - b) ** 2
+        else:
+            w = b - a
         return float(np.sum(getattr(self, which) * w) / w.sum())
 
 
@@ -83,4 +90,4 @@ def wall_profile(packing: Packing, depth: float | None = None, bins: int = 24, *
     bulk = fraction(0.0, R - depth, depth, H - depth)
     phis = np.concatenate([lateral, ends, [bulk]])
     error = float(np.max(np.sqrt(phis * (1.0 - phis) / n)))
-    return WallProfile(edges, lateral, ends, bulk, error, r_mean)
+    return WallProfile(edges, lateral, ends, bulk, error, r_mean, R)

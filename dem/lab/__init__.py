@@ -16,7 +16,7 @@ from .compression import CompressionTest, specimen_area
 from .measures import BulkProperties, bulk_properties, summarise
 from .parameters import BondedMaterial
 from .result import CompressionResult
-from .specimens import packed_specimen, reference_cylinder, small_cylinder
+from .specimens import cored_cylinder, packed_specimen, reference_cylinder, small_cylinder
 from .stopping import StopCriteria
 
 __all__ = [
@@ -28,6 +28,7 @@ __all__ = [
     "StopCriteria",
     "bulk_properties",
     "compare_bond_models",
+    "cored_cylinder",
     "packed_specimen",
     "reference_cylinder",
     "small_cylinder",

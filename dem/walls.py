@@ -108,7 +108,7 @@ class MeshWall(Wall):
     """Rigid triangle mesh: a ``trimesh.Trimesh`` or ``(vertices, faces)``.
 
     Build one from a file a user has (a mould, a loading plate) with
-    :meth:`from_file`, or a :meth:`box` or :meth:`cylinder` (trimesh primitives).
+    :meth:`from_file`, or a :meth:`box` or :meth:`cylinder` (trimesh's primitives).
     """
 
     kind = "mesh"
@@ -160,8 +160,7 @@ class MeshWall(Wall):
     @classmethod
     def box(cls, extents, center=(0.0, 0.0, 0.0), **kw) -> MeshWall:
         """Closed box of the given ``extents`` (m) centred at ``center``: the vertices
-        and triangles of ``trimesh.creation.box``, built without importing trimesh (half
-        a second, for twelve triangles)."""
+        and triangles of ``trimesh.creation.box``, built without importing trimesh."""
         ext = check_shape("box extents", extents, (3,))
         check_range("box extents", ext, 0.0, None, low_inclusive=False)
         c = check_shape("box center", center, (3,))

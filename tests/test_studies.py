@@ -101,7 +101,7 @@ def test_nu_with_the_gauge_strain_is_derived_from_the_row():
 
 
 def test_wall_ring_fits_a_ring_that_carries_no_load():
-    from dem.lab.studies_report import wall_ring
+    from dem.lab.study_gaps import wall_ring
 
     core, t = 40.0, 2.0
     f = {d: core * (1 - 4 * t / d) for d in (50.0, 100.0)}

@@ -111,13 +111,11 @@ def cored_cylinder(diameter: float, height: float, *, margin: float | None = Non
     """A ``diameter`` x ``height`` cylinder (m) cut from the bulk of a wider one.
 
     The stock (:func:`cored_stock`: ``margin`` wider on each side, default
-    :data:`CORE_MARGIN`, the same height) is
-    packed with the thesis' radii in its mould (or read from ``cache``); the spheres whose
-    centres lie within ``diameter / 2`` of its axis are kept. The core has the mould's
-    end faces but no mould wall at its side: its side is a cut through the packing, out of
-    which the cut spheres stand as far as they reach in, so its mean solid fraction across
-    the cut is the bulk's. Its report (porosity inside the core's cylinder, bonds per
-    particle) is that of the core."""
+    :data:`CORE_MARGIN`, the same height) is packed with the thesis' radii in its mould
+    (or read from ``cache``); the spheres whose centres lie within ``diameter / 2`` of its
+    axis are kept. The core has the mould's end faces but no mould wall at its side: its
+    side is a cut through the packing, out of which the cut spheres stand. Its report
+    (porosity inside the core's cylinder, bonds per particle) is that of the core."""
     stock = packed_specimen(cored_stock(diameter, height, margin), seed=seed, cache=cache,
                             verbose=verbose)
     core = CylinderMould(diameter, height, base=stock.mould.base)

@@ -2,8 +2,8 @@
 
 A mould orders the spheres next to it (:mod:`dem.packing.wall_profile`); a core cut from
 the bulk of a wider packing (:func:`dem.lab.specimens.cored_cylinder`) has no such layer
-at its side. Crushing both, packing by packing, says what the wall layer does to the
-bulk properties; the profiles say what the layer is.
+at its side. Crushing both, one specimen of each per packing seed, says what the wall
+layer does to the bulk properties; the profiles say what the layer is.
 """
 
 from __future__ import annotations
@@ -20,8 +20,9 @@ METRICS = ("f_c (MPa)", "E_c(0.4) (GPa)", "nu(0.4)")
 
 
 def paired_rows(res) -> tuple[list[dict], list[dict]]:
-    """The moulded and the cored reference rows of the packings both have, in packing
-    order: each cored run crushes packing k's core with packing k's strength seed."""
+    """The moulded and the cored reference rows, by packing seed where both have run: the
+    cored run of seed k crushes a core cut from the wider mould's packing of seed k, with
+    the moulded run's strength seed (another packing, so no pair is matched)."""
     fc = METRICS[0]
     moulded, cored = [], []
     for a, b in zip(res.plan.packings, res.plan.cored):

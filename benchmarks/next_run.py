@@ -72,7 +72,7 @@ def stages(record: bool, out: str) -> dict:
     test = CompressionTest(spec, BondedMaterial.reference(dt=2e-7, seed=0),
                            record=os.path.join(out, "seed0.rrd") if record else None)
     if record:
-        test.sim.add_operation(OrientationAtPeak(lambda s: test.live(s)["stress"],
+        test.sim.add_operation(OrientationAtPeak(lambda s: test.stress_now(s),
                                                  test.bonds), test.sample_every)
     sim = test.sim
     sim.profile_stages, sim.stage_times, sim.profiled_steps = True, {}, 0

@@ -8,6 +8,7 @@ lists them.
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import sys
 
@@ -68,5 +69,16 @@ def main(argv: list[str] | None = None) -> int:
     return int(importlib.import_module(args._module).main(args) or 0)
 
 
+def entry() -> None:
+    """The ``dem`` command: :func:`main`, then the exit. The process ends right after, so
+    the heap is frozen first (:func:`gc.freeze`): the interpreter's teardown then skips
+    its searches for garbage cycles through every object numba, matplotlib and rerun
+    made, which took most of the exit (``benchmarks.next_run``); the at-exit handlers,
+    the joins of threads and the closing of files run as ever."""
+    code = main()
+    gc.freeze()
+    sys.exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry()

@@ -9,8 +9,12 @@ here, so they are tuned in one place.
 PARALLEL_BONDS = 4096
 #: listed contacts (pairs plus wall contacts) from which the contact loops run in parallel
 PARALLEL_CONTACTS = 8192
-#: particles from which per-particle loops (integration, gathers) run in parallel
+#: particles from which per-particle loops (gathers; the fused small-structure loop runs
+#: below it) run in parallel
 PARALLEL_PARTICLES = 4096
+#: particles from which the integrator runs in parallel: a step's most arithmetic per
+#: particle, it pays for the threads at a few hundred (``benchmarks.thresholds``)
+PARALLEL_INTEGRATION = 512
 #: particles from which a scan over all positions (the Verlet-list displacement check) runs
 #: in parallel
 PARALLEL_SCAN = 8192

@@ -19,7 +19,7 @@ from .integrator import (
     nonfinite_particles,
 )
 from .loads import PointLoad
-from .parallel import PARALLEL_PARTICLES
+from .parallel import PARALLEL_INTEGRATION
 from .pipeline import BondForces, Gravity, Pipeline, PointLoads, ResetLoads, Stage
 from .quaternion import rotvec_to_quat
 from .state import ParticleState, deep_overlaps
@@ -352,7 +352,7 @@ class Simulation:
         dt = self.dt
         inv_m = np.where(st.mass > 0, 1.0 / st.mass, 0.0)
         inv_i = np.where(st.inertia > 0, 1.0 / st.inertia, 0.0)
-        integrate = leapfrog_parallel if st.n >= PARALLEL_PARTICLES else leapfrog_serial
+        integrate = leapfrog_parallel if st.n >= PARALLEL_INTEGRATION else leapfrog_serial
         vlim = self._guard_limit()
         stages = pipe.stages
         ops = self.operations

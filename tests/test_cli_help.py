@@ -95,3 +95,21 @@ def test_dem_run_in_a_log_talks_and_writes_under_runs(tmp_path):
     assert any("numba kernels" in ln and "the first" in ln for ln in lines), out.stdout
     assert any("step 3000/3000" in ln for ln in lines), out.stdout
     assert lines[-1] == "output in runs/short"
+
+
+def test_the_dem_command_exits_with_main_s_code_after_freezing_the_heap(monkeypatch):
+    import gc
+
+    import tomllib
+
+    import dem.cli
+
+    pyproject = tomllib.loads((Path(__file__).resolve().parents[1] / "pyproject.toml")
+                              .read_text())
+    assert pyproject["project"]["scripts"]["dem"] == "dem.cli:entry"
+    frozen = []
+    monkeypatch.setattr(dem.cli, "main", lambda: 3)
+    monkeypatch.setattr(gc, "freeze", lambda: frozen.append(True))
+    with pytest.raises(SystemExit) as exit_:
+        dem.cli.entry()
+    assert exit_.value.code == 3 and frozen == [True]

@@ -193,7 +193,7 @@ class CompressionTest:
         (``RECORD_EVENTS``) so that the frames follow the crack growth."""
         from ..io import Events, RerunRecorder
 
-        series = {"stress_MPa": lambda s: self.live(s)["stress"] / 1e6,
+        series = {"stress_MPa": lambda s: self.stress_now(s) / 1e6,
                   "strain": lambda s: self.live(s)["strain"],
                   "radial_strain": lambda s: self.live(s)["radial_strain"]}
         look = {"colour_by": "damage", "bonds": "utilisation", "series": series}
@@ -207,6 +207,11 @@ class CompressionTest:
                              bonds_every=ev["bonds_every_samples"] * self.sample_every,
                              position_tolerance=ev["position_tolerance_radii"]
                              * float(self.sim.state.radius.min()), **look)
+
+    def stress_now(self, sim) -> float:
+        """The stress (Pa) at the current step, as :meth:`live` gives it; the cheap
+        measure for what checks it often (the recording's events, the peak)."""
+        return self.monitor.stress()
 
     def live(self, sim) -> dict[str, float]:
         """The monitor's measures (stress, strain...) at the current step, without

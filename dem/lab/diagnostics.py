@@ -87,7 +87,7 @@ class OrientationAtPeak:
     shares of the intact bonds at the highest stress seen so far (thesis Figure 4.22).
 
     ``stress`` is a function of the simulation returning the axial stress (Pa), e.g.
-    ``lambda sim: test.live(sim)["stress"]``; ``law`` the bonded law (``i``, ``j``,
+    ``lambda sim: test.stress_now(sim)``; ``law`` the bonded law (``i``, ``j``,
     ``intact``)."""
 
     def __init__(self, stress, law) -> None:

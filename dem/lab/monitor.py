@@ -106,6 +106,19 @@ class CompressionMonitor:
     def __call__(self, sim) -> None:
         self.rows.append(self.sample(sim))
 
+    def plate_forces(self) -> tuple[float, float]:
+        """The compressive forces (N) on the top and the bottom plate, along the axis."""
+        return float(self.top.force[self.axis]), float(-self.bottom.force[self.axis])
+
+    def stress_of(self, ft: float, fb: float) -> float:
+        """The stress (Pa): the mean of the plate forces ``ft``, ``fb`` (N) over the
+        area."""
+        return (ft + fb) / (2 * self.area)
+
+    def stress(self) -> float:
+        """The stress (Pa) now, as :meth:`sample` gives it, without the rest of a row."""
+        return self.stress_of(*self.plate_forces())
+
     def sample(self, sim) -> np.ndarray:
         """The measures of the current step, in the order of ``self.columns`` (not kept)."""
         a = self.axis
@@ -113,8 +126,7 @@ class CompressionMonitor:
         # the contact stage saw the plates before this step moved them
         zt = self.z_top0 + self.top.offset[a] - self.top.velocity_at(sim.time)[a] * dt
         zb = self.z_bottom0 + self.bottom.offset[a] - self.bottom.velocity_at(sim.time)[a] * dt
-        ft = float(self.top.force[a])
-        fb = float(-self.bottom.force[a])
+        ft, fb = self.plate_forces()
         ot, ob = float(self.top.max_overlap), float(self.bottom.max_overlap)
         h = zt - zb + ot + ob
         if self.gauge is None:
@@ -132,7 +144,7 @@ class CompressionMonitor:
         for law in self.laws:
             counts += np.bincount(law.mode, minlength=len(BOND_MODES))[:len(BOND_MODES)]
         row = np.array([sim.step_count, sim.time, zt, zb, ft, fb, ot, ob, h,
-                        (self.h0 - h) / self.h0, (ft + fb) / (2 * self.area), ft / self.area,
+                        (self.h0 - h) / self.h0, self.stress_of(ft, fb), ft / self.area,
                         fb / self.area, dia, (dia - self.d0) / self.d0, counts[1], counts[2],
                         counts[3], counts[4], counts[0],
                         self.top.n_contacts + self.bottom.n_contacts,

@@ -72,22 +72,21 @@ def case_g(*, full: bool = False, seeds: int = 1, out: str | Path = "runs/compre
             for line in test.describe():
                 log(line)
         log(f"seed {seed}: crushing ...")
-        orientation = OrientationAtPeak(lambda s, t=test: t.live(s)["stress"], test.bonds)
+        orientation = OrientationAtPeak(lambda s, t=test: t.stress_now(s), test.bonds)
         test.sim.add_operation(orientation, test.sample_every)
         res = test.run(stop, progress=log)
         res.info["bond_inclination_share_10deg_at_peak"] = orientation.shares.tolist()
-        res.save(out, prefix=f"seed{seed}",
+        results.append(res)
+        eurocode = out / f"seed{seed}_eurocode.png"
+        figures = {"eurocode": (eurocode, lambda r=res, p=eurocode: plot_eurocode_comparison(
+            r.strain, r.stress, p))}
+        if seed == seeds - 1:  # the figures of all the seeds, in the last seed's batch
+            figures.update(summary_figures(results, out))
+        res.save(out, prefix=f"seed{seed}", figures=figures,
                  title=f"Case G{' (thesis size)' if full else ' (50 x 100 mm)'}, seed {seed}")
         log(res.summary())
         log(secant_report(res.strain, res.stress))
         log(format_table_4_7(res.bulk))
-        plot_eurocode_comparison(res.strain, res.stress, out / f"seed{seed}_eurocode.png")
-        results.append(res)
-    if len(results) > 1:
-        plot_normalised(results, out / "normalised_all.png",
-                        labels=[f"seed {k}" for k in range(len(results))])
-    plot_stiffness_strength([(r.bulk.f_c, r.bulk.E_c04) for r in results],
-                            out / "stiffness_strength.png")
     rows = [r.bulk for r in results]
     with open(out / "bulk_properties.csv", "w", newline="") as fh:
         w = csv.writer(fh)
@@ -100,6 +99,20 @@ def case_g(*, full: bool = False, seeds: int = 1, out: str | Path = "runs/compre
     log(table_beside_thesis(rows, full, specimen.n))
     log(f"outputs in {out}/ ({time.perf_counter() - t0:.0f} s in all)")
     return results
+
+
+def summary_figures(results: list[CompressionResult], out: Path) -> dict:
+    """The figures over every seed's result, ``name -> (path, draw)``: the normalised
+    curves of all the seeds (when there are several) and stiffness against strength."""
+    figures = {}
+    if len(results) > 1:
+        path = out / "normalised_all.png"
+        figures["normalised_all"] = (path, lambda: plot_normalised(
+            results, path, labels=[f"seed {k}" for k in range(len(results))]))
+    path_ss = out / "stiffness_strength.png"
+    figures["stiffness_strength"] = (path_ss, lambda: plot_stiffness_strength(
+        [(r.bulk.f_c, r.bulk.E_c04) for r in results], path_ss))
+    return figures
 
 
 def table_beside_thesis(rows, full: bool, particles: int | None = None) -> str:

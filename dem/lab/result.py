@@ -4,11 +4,13 @@ broken-bond log and the damage per particle, written as CSV, JSON and PNGs."""
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ..io.figure_batch import FigureJob, draw_figures
 from ..io.plots import plot_broken_bonds, plot_damage_slice, plot_stress_strain
 from .diagnostics import (
     accepted_ranges,
@@ -112,11 +114,19 @@ class CompressionResult:
 
     # ------------------------------------------------------------------ output
     def save(self, out: str | Path, *, prefix: str = "compression",
-             title: str = "Uniaxial compression") -> dict[str, Path]:
-        """Write ``<prefix>_curve.csv``, ``_summary.json``, ``_stress_strain.png``,
-        ``_broken_bonds.png``, ``_damage_slice.png`` and ``_normalised.png`` in ``out``."""
-        from .eurocode import plot_normalised
+             title: str = "Uniaxial compression",
+             figures: Mapping[str, FigureJob] | None = None) -> dict[str, Path]:
+        """Write ``<prefix>_curve.csv``, ``_summary.json`` and the figures of
+        :meth:`figure_jobs` in ``out``, with the further ``figures`` (``name -> (path,
+        draw)``) drawn in the same batch (:func:`~dem.io.figure_batch.draw_figures`)."""
+        paths = self.save_data(out, prefix=prefix)
+        jobs = {**self.figure_jobs(out, prefix=prefix, title=title), **(figures or {})}
+        paths.update(draw_figures(jobs))
+        return paths
 
+    def save_data(self, out: str | Path, *, prefix: str = "compression") -> dict[str, Path]:
+        """Write ``<prefix>_curve.csv`` (the monitor's columns, the secant modulus and
+        Poisson's ratio) and ``<prefix>_summary.json`` in ``out``."""
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         paths: dict[str, Path] = {}
@@ -134,36 +144,53 @@ class CompressionResult:
                    "table_4_7": accepted_ranges(self.bulk), **self.info}
         paths["summary"] = out / f"{prefix}_summary.json"
         paths["summary"].write_text(json.dumps(summary, indent=2, default=float))
+        return paths
+
+    def figure_jobs(self, out: str | Path, *, prefix: str = "compression",
+                    title: str = "Uniaxial compression") -> dict[str, FigureJob]:
+        """The figures of the test, ``name -> (path, draw)``, not yet drawn: the
+        stress-strain curve, the broken bonds, the damage slice, the normalised curve,
+        the secant modulus and Poisson's ratio, and where the run has them the radial
+        pairs, the bond orientation at the peak and the bonds per particle."""
+        from .eurocode import plot_normalised
+
+        out = Path(out)
         gap = self.series["z_top"] - self.series["z_bottom"]
         travel = 1.0 - gap / gap[0]  # plate travel over the initial height
-        paths["stress_strain"] = plot_stress_strain(
-            self.strain, self.stress, out / f"{prefix}_stress_strain.png", title=title,
-            travel_strain=travel)
         counts = {m: self.series[f"broken_{m}"] for m in _MODES}
-        paths["broken_bonds"] = plot_broken_bonds(
-            travel, counts, out / f"{prefix}_broken_bonds.png", total_bonds=self.info["bonds"],
-            xlabel="plate travel / initial height (\u2030; monotonic, unlike the measured "
-                   "strain)")
-        paths["damage_slice"] = self.plot_damage(out / f"{prefix}_damage_slice.png")
-        paths["normalised"] = plot_normalised([self], out / f"{prefix}_normalised.png")
-        paths["secant_poisson"] = plot_secant_and_poisson(
-            self.strain, self.stress, self.series["radial_strain"],
-            out / f"{prefix}_secant_poisson.png")
+        path = {name: out / f"{prefix}_{name}.png" for name in (
+            "stress_strain", "broken_bonds", "damage_slice", "normalised", "secant_poisson",
+            "radial_pairs", "bond_orientation", "bonds_per_particle")}
+        jobs: dict[str, FigureJob] = {
+            "stress_strain": (path["stress_strain"], lambda: plot_stress_strain(
+                self.strain, self.stress, path["stress_strain"], title=title,
+                travel_strain=travel)),
+            "broken_bonds": (path["broken_bonds"], lambda: plot_broken_bonds(
+                travel, counts, path["broken_bonds"], total_bonds=self.info["bonds"],
+                xlabel="plate travel / initial height (\u2030; monotonic, unlike the "
+                       "measured strain)")),
+            "damage_slice": (path["damage_slice"],
+                             lambda: self.plot_damage(path["damage_slice"])),
+            "normalised": (path["normalised"],
+                           lambda: plot_normalised([self], path["normalised"])),
+            "secant_poisson": (path["secant_poisson"], lambda: plot_secant_and_poisson(
+                self.strain, self.stress, self.series["radial_strain"],
+                path["secant_poisson"]))}
         pairs = [c for c in self.series if c.startswith("radial_strain_pair_")]
         if pairs:
-            paths["radial_pairs"] = plot_radial_pairs(
+            jobs["radial_pairs"] = (path["radial_pairs"], lambda: plot_radial_pairs(
                 self.strain, self.stress, np.column_stack([self.series[c] for c in pairs]),
-                out / f"{prefix}_radial_pairs.png", radial_strain=self.series["radial_strain"])
+                path["radial_pairs"], radial_strain=self.series["radial_strain"]))
         at_peak = self.info.get("bond_inclination_share_10deg_at_peak")
         if at_peak:
-            paths["bond_orientation"] = plot_bond_orientation(
-                self.info["bond_inclination_share_10deg"], at_peak,
-                out / f"{prefix}_bond_orientation.png")
+            jobs["bond_orientation"] = (path["bond_orientation"], lambda: plot_bond_orientation(
+                self.info["bond_inclination_share_10deg"], at_peak, path["bond_orientation"]))
         hist = self.info.get("bonds_per_particle_histogram")
         if hist:
-            paths["bonds_per_particle"] = plot_bonds_per_particle(
-                np.repeat(np.arange(len(hist)), hist), out / f"{prefix}_bonds_per_particle.png")
-        return paths
+            jobs["bonds_per_particle"] = (path["bonds_per_particle"],
+                                          lambda: plot_bonds_per_particle(
+                np.repeat(np.arange(len(hist)), hist), path["bonds_per_particle"]))
+        return jobs
 
     def plot_damage(self, path: str | Path) -> Path:
         """Damage in a vertical slab through the axis, turned so that the slab contains the

@@ -86,7 +86,7 @@ def main(argv: list[str]) -> int:
     diameter, height, dt = (float(a) for a in argv)
     test = CompressionTest(stand_in(diameter, height, (R_MIN + R_MAX) / 2),
                            BondedMaterial.reference(dt=dt))
-    test.sim.add_operation(OrientationAtPeak(lambda s: test.live(s)["stress"], test.bonds),
+    test.sim.add_operation(OrientationAtPeak(lambda s: test.stress_now(s), test.bonds),
                            test.sample_every)
     test.run(StopCriteria(max_steps=1), chunk=test.sample_every)
     test.bonds.end_loads()

@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import weakref
 
+import numba as nb
 import numpy as np
 
 from ..errors import InputError
@@ -58,6 +59,21 @@ _LOOPS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 #: Failure modes recorded per bond (``mode`` array). 0 means intact.
 BOND_MODES = {0: "intact", 1: "compression", 2: "tension", 3: "shear", 4: "other"}
+N_MODES = len(BOND_MODES)
+
+
+@nb.njit(cache=True)
+def count_modes(mode: np.ndarray) -> np.ndarray:
+    """How many bonds are in each mode of :data:`BOND_MODES` (``N_MODES`` counts)
+    given every bond's ``mode``; a mode outside them is not counted. One pass, without
+    the integer copy of the modes ``np.bincount`` makes."""
+    counts = np.zeros(N_MODES, np.int64)
+    for b in range(mode.shape[0]):
+        m = mode[b]
+        if 0 <= m < N_MODES:
+            counts[m] += 1
+    return counts
+
 
 #: relative step of the numerical tangent stiffness (of the bond length for translations,
 #: radians for rotations); central differences, so the error is of its square
@@ -396,10 +412,13 @@ class BondedLaw:
             return None
         names = [m[0] for m in self.stress_measures]
         cols = [(names.index(n), k) for k, n in enumerate(self.strength_columns) if n in names]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.stack([s[:, si] / strength[:, k] for si, k in cols], axis=1)
-        ratio[~np.isfinite(ratio)] = 0.0
-        return np.max(ratio, axis=1)
+        worst = None
+        for si, k in cols:  # the largest finite ratio, one failure mode at a time
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = s[:, si] / strength[:, k]
+            ratio[~np.isfinite(ratio)] = 0.0
+            worst = ratio if worst is None else np.maximum(worst, ratio, out=worst)
+        return worst
 
     def critical_time_step(self, state) -> float:
         """Largest stable step this law alone allows (s); ``inf`` if unknown.
@@ -448,7 +467,7 @@ class BondedLaw:
 
     def broken_summary(self) -> dict:
         """Count of broken bonds by mode name."""
-        counts = np.bincount(self.mode, minlength=len(BOND_MODES))
+        counts = count_modes(self.mode)
         return {BOND_MODES[k]: int(counts[k]) for k in range(1, len(BOND_MODES))}
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contacts.bonded_law import BOND_MODES
+from ..contacts.bonded_law import BOND_MODES, count_modes
 
 
 def bond_arrays(sim) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -56,7 +56,7 @@ def displacement_magnitude(sim) -> np.ndarray:
 def broken_by_mode(sim) -> dict[str, int]:
     """Broken bonds of all laws by failure mode name (compression, tension, shear, other)."""
     _, _, _, mode = bond_arrays(sim)
-    counts = np.bincount(mode.astype(np.int64), minlength=len(BOND_MODES))
+    counts = count_modes(mode)
     return {BOND_MODES[k]: int(counts[k]) for k in range(1, len(BOND_MODES))}
 
 
@@ -96,7 +96,7 @@ def headline_of(kinetic_energy: float, max_speed: float, intact: np.ndarray,
                 mode: np.ndarray) -> dict[str, float]:
     """:func:`headline` from its parts: kinetic energy (J), fastest particle (m/s), and
     every bond's intact flag and failure mode."""
-    counts = np.bincount(mode.astype(np.int64), minlength=len(BOND_MODES))
+    counts = count_modes(mode)
     out = {"kinetic_energy": float(kinetic_energy), "max_speed": float(max_speed),
            "bonds_intact": int(np.count_nonzero(intact))}
     for k in range(1, len(BOND_MODES)):

@@ -75,7 +75,8 @@ def bond_values(laws) -> tuple[np.ndarray, np.ndarray]:
         u = None if s is None else bond_utilisation(law, s)
         if u is None:
             m = float(np.max(s3)) if s3.size else 0.0
-            u = s3.max(axis=1) / m if m > 0 else np.zeros(n)
+            with np.errstate(invalid="ignore"):  # a run blowing up: inf / inf
+                u = s3.max(axis=1) / m if m > 0 else np.zeros(n)
         utils.append(u)
         stresses.append(s3)
     if not utils:

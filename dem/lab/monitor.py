@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contacts.bonded_law import BOND_MODES
+from ..contacts.bonded_law import BOND_MODES, count_modes
 
 #: columns of every sample, in order (then one ``radial_strain_pair_k`` per pair)
 COLUMNS = ("step", "time", "z_top", "z_bottom", "force_top", "force_bottom", "overlap_top",
@@ -142,7 +142,7 @@ class CompressionMonitor:
             self.d0, self.d0_pairs = dia, dist
         counts = np.zeros(len(BOND_MODES), np.int64)
         for law in self.laws:
-            counts += np.bincount(law.mode, minlength=len(BOND_MODES))[:len(BOND_MODES)]
+            counts += count_modes(law.mode)
         row = np.array([sim.step_count, sim.time, zt, zb, ft, fb, ot, ob, h,
                         (self.h0 - h) / self.h0, self.stress_of(ft, fb), ft / self.area,
                         fb / self.area, dia, (dia - self.d0) / self.d0, counts[1], counts[2],

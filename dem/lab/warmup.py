@@ -77,6 +77,7 @@ def stand_in(diameter: float, height: float, r: float):
 
 
 def main(argv: list[str]) -> int:
+    from ..contacts.bonded_law import count_modes
     from .compression import CompressionTest
     from .diagnostics import OrientationAtPeak
     from .parameters import BondedMaterial
@@ -91,7 +92,9 @@ def main(argv: list[str]) -> int:
     test.run(StopCriteria(max_steps=1), chunk=test.sample_every)
     test.bonds.end_loads()
     test.bonds.local_forces()
-    test.sim.kinetic_energy()  # the recording's
+    test.bonds.stresses()  # the recording's, and its counts of the modes of every bond
+    count_modes(test.bonds.mode.astype(np.intp))
+    test.sim.kinetic_energy()
     return 0
 
 

@@ -1,10 +1,16 @@
-"""Where the integrator's parallel loop starts to pay: ``python -m benchmarks.thresholds``.
+"""Where the parallel loops start to pay: ``python -m benchmarks.thresholds``.
 
-Times one step of the leapfrog integrator (:mod:`dem.integrator`, damping on, every
-particle spinning) in its serial and its parallel variant, alternated, over particle
-counts from 128 to 8,192, on numba's present thread count; the best of five repeats of
-``--reps`` calls each. :data:`dem.parallel.PARALLEL_INTEGRATION` is the count from which
-the parallel variant runs. Prints one JSON line per count, with the machine's load.
+Times, in their serial and their parallel variant, one after the other, on numba's
+present thread count, the best of five repeats of ``--reps`` calls each:
+
+- one step of the leapfrog integrator (:mod:`dem.integrator`, damping on, every particle
+  spinning) over particle counts from 128 to 8,192; it runs in parallel from
+  :data:`dem.parallel.PARALLEL_INTEGRATION` particles;
+- the Hertz-Mindlin particle-particle loop over a lattice of slightly overlapping
+  spheres (each pair touching, with friction history), over 64 to 8,192 pairs in the
+  loop; it runs in parallel from :data:`dem.parallel.PARALLEL_CONTACTS` pairs.
+
+Prints one JSON line per count, with the machine's load.
 """
 
 from __future__ import annotations
@@ -18,9 +24,12 @@ import numba as nb
 import numpy as np
 
 from dem.integrator import leapfrog_parallel, leapfrog_serial
-from dem.parallel import PARALLEL_INTEGRATION
+import dem
+from dem.contacts import HertzMindlin
+from dem.parallel import PARALLEL_CONTACTS, PARALLEL_INTEGRATION
 
 SIZES = (128, 256, 512, 1024, 2048, 2519, 4096, 8192)
+PAIRS = (64, 128, 256, 512, 1024, 2048, 4096, 8192)
 
 
 def particles(n: int, seed: int = 0) -> tuple:
@@ -31,6 +40,31 @@ def particles(n: int, seed: int = 0) -> tuple:
     return (rng.random((n, 3)), rng.random((n, 3)) - 0.5, rng.random((n, 3)) - 0.5, quat,
             rng.random((n, 3)) - 0.5, rng.random((n, 3)) - 0.5, np.ones(n), np.ones(n),
             np.full(n, 1e-3), np.zeros((n, 6), bool), np.zeros((n, 6)), 2e-7, 0.2)
+
+
+def touching_lattice(side: int = 14, r: float = 1e-3):
+    """A simulation of ``side^3`` spheres of radius ``r`` (m) on a cubic lattice 0.1 %
+    closer than touching, moving, with Hertz-Mindlin contacts, after two steps; and its
+    contact engine, whose pairs all touch."""
+    g = np.arange(side) * 2 * r * 0.999
+    pos = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+    rng = np.random.default_rng(1)
+    st = dem.ParticleState(pos, radius=r, density=2500.0,
+                           vel=1e-3 * rng.standard_normal(pos.shape))
+    sim = dem.Simulation(st, dt=1e-8)
+    law = HertzMindlin(E=30e9, nu=0.2, restitution=0.5, friction=0.5)
+    sim.add_contact_law(law)
+    sim.run(2)
+    return sim, law.engine()
+
+
+def contact_loop(sim, eng, m: int, parallel: bool):
+    """The pair loop over the first ``m`` listed pairs, and its arguments."""
+    st = sim.state
+    active = np.ascontiguousarray(np.arange(eng.ci.size)[:m])
+    return eng.loops["pp"][1 if parallel else 0], (
+        active, eng.ci, eng.cj, eng.ov0, st.pos, st.vel, st.omega, st.radius, st.mass,
+        st.material, eng.nmat, eng.params, eng.hist, sim.dt, eng.out, eng.overlap)
 
 
 def best_us(fn, args: tuple, reps: int) -> float:
@@ -57,6 +91,16 @@ def main(argv=None) -> int:
         print(json.dumps({"particles": n, "threads": nb.get_num_threads(),
                           "serial_us": round(serial, 2), "parallel_us": round(parallel, 2),
                           "runs_parallel": n >= PARALLEL_INTEGRATION,
+                          "load_before": round(before, 2),
+                          "load_after": round(os.getloadavg()[0], 2)}), flush=True)
+    sim, eng = touching_lattice()
+    for m in PAIRS:
+        before = os.getloadavg()[0]
+        serial = best_us(*contact_loop(sim, eng, m, False), args.reps)
+        parallel = best_us(*contact_loop(sim, eng, m, True), args.reps)
+        print(json.dumps({"contact_pairs": m, "threads": nb.get_num_threads(),
+                          "serial_us": round(serial, 2), "parallel_us": round(parallel, 2),
+                          "runs_parallel": m >= PARALLEL_CONTACTS,
                           "load_before": round(before, 2),
                           "load_after": round(os.getloadavg()[0], 2)}), flush=True)
     return 0

@@ -7,8 +7,9 @@ here, so they are tuned in one place.
 
 #: bonds of one law from which its bond loop runs in parallel
 PARALLEL_BONDS = 4096
-#: listed contacts (pairs plus wall contacts) from which the contact loops run in parallel
-PARALLEL_CONTACTS = 8192
+#: particle pairs in the contact loop (those no intact bond joins) from which it runs in
+#: parallel (``benchmarks.thresholds``)
+PARALLEL_CONTACTS = 256
 #: particles from which per-particle loops (gathers; the fused small-structure loop runs
 #: below it) run in parallel
 PARALLEL_PARTICLES = 4096

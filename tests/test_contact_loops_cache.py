@@ -144,3 +144,26 @@ def test_old_loop_versions_are_pruned_when_a_new_one_is_written(tmp_path, monkey
     assert left == sorted([current, *old[:keep - 1], other.stem])
     cached = sorted(f.name.split(".")[0] for f in (loops / "__pycache__").glob("*.nbi"))
     assert cached == sorted(old[:keep - 1])
+
+
+def test_serial_and_parallel_pair_loops_give_the_same_bits(monkeypatch):
+    """A granular heap run with the pair loop always serial and always parallel: the
+    same positions to the last bit (each pair writes its own rows; the loads reach the
+    particles in the same order either way)."""
+    from dem.contacts import contact_engine
+
+    runs = []
+    for threshold in (10**9, 1):
+        monkeypatch.setattr(contact_engine, "PARALLEL_CONTACTS", threshold)
+        g = np.arange(6) * 0.0199
+        pos = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
+        rng = np.random.default_rng(3)
+        st = dem.ParticleState(pos, radius=0.01, density=2500.0,
+                               vel=0.2 * rng.standard_normal(pos.shape))
+        sim = dem.Simulation(st, dt=1e-6)
+        sim.add_contact_law(HertzMindlin(E=1e7, nu=0.3, restitution=0.5, friction=0.5))
+        sim.run(300)
+        assert sim.contact_laws[0].n_particle_contacts > 0
+        runs.append((st.pos.copy(), st.omega.copy()))
+    np.testing.assert_array_equal(runs[0][0], runs[1][0])
+    np.testing.assert_array_equal(runs[0][1], runs[1][1])

@@ -375,7 +375,7 @@ class ContactEngine:
             self._update_exclusion(st.n)
         dt = sim.dt
         m = self.ci.size
-        par = self.active.size + self.wp.size >= PARALLEL_CONTACTS
+        par = self.active.size >= PARALLEL_CONTACTS
         pp = self.loops["pp"][1 if par else 0]
         touching = pp(self.active, self.ci, self.cj, self.ov0, st.pos, st.vel, st.omega,
                       st.radius, st.mass, st.material, self.nmat, self.params, self.hist, dt,
@@ -411,6 +411,18 @@ class ContactEngine:
                 w.n_contacts = int(self.wall_count[k])
                 w._record(sim.step_count, time)
                 w.offset = w.offset + w._v_now * dt  # walls move with the particles
+
+    def compile_pair_loops(self, sim) -> None:
+        """Compile (or load from numba's cache) both variants of the pair loop, serial and
+        parallel, for this engine's arrays, by a call over no pairs: a run whose
+        contacts cross :data:`~dem.parallel.PARALLEL_CONTACTS` uses both (what a warm-up
+        of the kernels calls)."""
+        st = sim.state
+        none = np.zeros(0, np.int64)
+        for loop in self.loops["pp"]:
+            loop(none, self.ci, self.cj, self.ov0, st.pos, st.vel, st.omega, st.radius,
+                 st.mass, st.material, self.nmat, self.params, self.hist, sim.dt, self.out,
+                 self.overlap)
 
     # ------------------------------------------------------------------ queries
     def active_pairs(self):

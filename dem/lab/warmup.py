@@ -90,6 +90,7 @@ def main(argv: list[str]) -> int:
     test.sim.add_operation(OrientationAtPeak(lambda s: test.stress_now(s), test.bonds),
                            test.sample_every)
     test.run(StopCriteria(max_steps=1), chunk=test.sample_every)
+    test.sim.contact_laws[0].engine().compile_pair_loops(test.sim)  # as contacts grow
     test.bonds.end_loads()
     test.bonds.local_forces()
     test.bonds.stresses()  # the recording's, and its counts of the modes of every bond

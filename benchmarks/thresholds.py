@@ -23,9 +23,9 @@ import time
 import numba as nb
 import numpy as np
 
-from dem.integrator import leapfrog_parallel, leapfrog_serial
 import dem
 from dem.contacts import HertzMindlin
+from dem.integrator import leapfrog_parallel, leapfrog_serial
 from dem.parallel import PARALLEL_CONTACTS, PARALLEL_INTEGRATION
 
 SIZES = (128, 256, 512, 1024, 2048, 2519, 4096, 8192)

@@ -87,6 +87,7 @@ def test_orientation_at_peak_keeps_the_intact_bonds_at_the_highest_stress(tmp_pa
     sim.step_count, law.intact = 1, np.array([False, True])
     op(sim)  # 3.0, the peak: only the transverse bond is intact
     sim.step_count, law.intact = 2, np.array([True, True])
+    sim.state.pos[2] = [0.0, 0.0, 2.0]  # moved in place after the peak: the bond now axial
     op(sim)  # 2.0: below the peak, ignored
     assert op.peak == 3.0 and op.step == 1
     assert op.shares[-1] == 1.0 and op.shares.sum() == 1.0

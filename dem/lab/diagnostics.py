@@ -95,15 +95,26 @@ class OrientationAtPeak:
         self.law = law
         self.peak = -np.inf
         self.step = -1
-        self.shares = np.full(INCLINATION_BINS.size - 1, np.nan)
+        self._at_peak: tuple[np.ndarray, np.ndarray] | None = None  # positions, intact
+        self._shares: np.ndarray | None = None
 
     def __call__(self, sim) -> None:
         s = float(self.stress(sim))
-        if s > self.peak:
-            keep = np.asarray(self.law.intact, bool)
+        if s > self.peak:  # each check on a rising curve: copies, the shares when asked
             self.peak, self.step = s, int(sim.step_count)
-            self.shares = inclination_shares(sim.state.pos, self.law.i[keep],
-                                             self.law.j[keep])
+            self._at_peak = (sim.state.pos.copy(), np.array(self.law.intact, bool))
+            self._shares = None
+
+    @property
+    def shares(self) -> np.ndarray:
+        """Share of the intact bonds in each 10-degree bin of inclination at the peak (NaN
+        before the first call)."""
+        if self._shares is None:
+            if self._at_peak is None:
+                return np.full(INCLINATION_BINS.size - 1, np.nan)
+            pos, keep = self._at_peak
+            self._shares = inclination_shares(pos, self.law.i[keep], self.law.j[keep])
+        return self._shares
 
 
 def plot_bond_orientation(before, at_peak, path: str | Path, *,

@@ -8,7 +8,10 @@ present thread count, the best of five repeats of ``--reps`` calls each:
   :data:`dem.parallel.PARALLEL_INTEGRATION` particles;
 - the Hertz-Mindlin particle-particle loop over a lattice of slightly overlapping
   spheres (each pair touching, with friction history), over 64 to 8,192 pairs in the
-  loop; it runs in parallel from :data:`dem.parallel.PARALLEL_CONTACTS` pairs.
+  loop; it runs in parallel from :data:`dem.parallel.PARALLEL_CONTACTS` pairs;
+- its particle-wall loop over the lattice's bottom layer pressed into a box plate (a
+  mesh of 12 triangles, as the compression test's plates), over 16 to 196 candidates; it
+  runs in parallel from :data:`dem.parallel.PARALLEL_WALL_CONTACTS` candidates.
 
 Prints one JSON line per count, with the machine's load.
 """
@@ -26,10 +29,12 @@ import numpy as np
 import dem
 from dem.contacts import HertzMindlin
 from dem.integrator import leapfrog_parallel, leapfrog_serial
-from dem.parallel import PARALLEL_CONTACTS, PARALLEL_INTEGRATION
+from dem.parallel import PARALLEL_CONTACTS, PARALLEL_INTEGRATION, PARALLEL_WALL_CONTACTS
+from dem.walls import MeshWall
 
 SIZES = (128, 256, 512, 1024, 2048, 2519, 4096, 8192)
 PAIRS = (64, 128, 256, 512, 1024, 2048, 4096, 8192)
+WALL_CANDIDATES = (16, 32, 64, 128, 196)
 
 
 def particles(n: int, seed: int = 0) -> tuple:
@@ -44,15 +49,19 @@ def particles(n: int, seed: int = 0) -> tuple:
 
 def touching_lattice(side: int = 14, r: float = 1e-3):
     """A simulation of ``side^3`` spheres of radius ``r`` (m) on a cubic lattice 0.1 %
-    closer than touching, moving, with Hertz-Mindlin contacts, after two steps; and its
-    contact engine, whose pairs all touch."""
+    closer than touching, moving, with Hertz-Mindlin contacts, its bottom layer pressed
+    0.1 % of ``r`` into a box plate, after two steps; and its contact engine, whose pairs
+    all touch."""
     g = np.arange(side) * 2 * r * 0.999
     pos = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
     rng = np.random.default_rng(1)
     st = dem.ParticleState(pos, radius=r, density=2500.0,
                            vel=1e-3 * rng.standard_normal(pos.shape))
     sim = dem.Simulation(st, dt=1e-8)
-    law = HertzMindlin(E=30e9, nu=0.2, restitution=0.5, friction=0.5)
+    span = 2 * r * side
+    plate = MeshWall.box((2 * span, 2 * span, r), center=(span / 2, span / 2,
+                                                                -0.999 * r - r / 2))
+    law = HertzMindlin(E=30e9, nu=0.2, restitution=0.5, friction=0.5, walls=[plate])
     sim.add_contact_law(law)
     sim.run(2)
     return sim, law.engine()
@@ -65,6 +74,17 @@ def contact_loop(sim, eng, m: int, parallel: bool):
     return eng.loops["pp"][1 if parallel else 0], (
         active, eng.ci, eng.cj, eng.ov0, st.pos, st.vel, st.omega, st.radius, st.mass,
         st.material, eng.nmat, eng.params, eng.hist, sim.dt, eng.out, eng.overlap)
+
+
+def wall_loop(sim, eng, m: int, parallel: bool):
+    """The wall loop over the first ``m`` wall candidates, and its arguments."""
+    st = sim.state
+    return eng.loops["pw"][1 if parallel else 0], (
+        np.ascontiguousarray(eng.wp[:m]), np.ascontiguousarray(eng.wk[:m]), eng.npl,
+        eng.plane_pt, eng.plane_n, eng.verts, eng.faces, eng.face_edges, eng.edge_ptr,
+        eng.edge_tris, eng.vert_ptr, eng.vert_tris, eng.prim_vel, eng.prim_mat, st.pos,
+        st.vel, st.omega, st.radius, st.mass, st.material, eng.nmat, eng.params, eng.whist,
+        sim.dt, eng.out, eng.ci.size, eng.wcpoint, eng.woverlap)
 
 
 def best_us(fn, args: tuple, reps: int) -> float:
@@ -101,6 +121,17 @@ def main(argv=None) -> int:
         print(json.dumps({"contact_pairs": m, "threads": nb.get_num_threads(),
                           "serial_us": round(serial, 2), "parallel_us": round(parallel, 2),
                           "runs_parallel": m >= PARALLEL_CONTACTS,
+                          "load_before": round(before, 2),
+                          "load_after": round(os.getloadavg()[0], 2)}), flush=True)
+    touching = int(np.count_nonzero(eng.woverlap > 0))
+    for m in WALL_CANDIDATES:
+        before = os.getloadavg()[0]
+        serial = best_us(*wall_loop(sim, eng, m, False), args.reps)
+        parallel = best_us(*wall_loop(sim, eng, m, True), args.reps)
+        print(json.dumps({"wall_candidates": m, "touching_in_all": touching,
+                          "threads": nb.get_num_threads(), "serial_us": round(serial, 2),
+                          "parallel_us": round(parallel, 2),
+                          "runs_parallel": m >= PARALLEL_WALL_CONTACTS,
                           "load_before": round(before, 2),
                           "load_after": round(os.getloadavg()[0], 2)}), flush=True)
     return 0

@@ -10,6 +10,9 @@ PARALLEL_BONDS = 4096
 #: particle pairs in the contact loop (those no intact bond joins) from which it runs in
 #: parallel (``benchmarks.thresholds``)
 PARALLEL_CONTACTS = 256
+#: particle-wall candidates from which the wall contact loop runs in parallel (more work
+#: per contact: the closest point on a triangle; ``benchmarks.thresholds``)
+PARALLEL_WALL_CONTACTS = 64
 #: particles from which per-particle loops (gathers; the fused small-structure loop runs
 #: below it) run in parallel
 PARALLEL_PARTICLES = 4096

@@ -147,23 +147,29 @@ def test_old_loop_versions_are_pruned_when_a_new_one_is_written(tmp_path, monkey
 
 
 def test_serial_and_parallel_pair_loops_give_the_same_bits(monkeypatch):
-    """A granular heap run with the pair loop always serial and always parallel: the
-    same positions to the last bit (each pair writes its own rows; the loads reach the
-    particles in the same order either way)."""
+    """A granular heap on a plate run with the particle and the wall contact loops always
+    serial and always parallel: the same positions to the last bit (each contact writes
+    its own rows; the loads reach the particles in the same order either way)."""
     from dem.contacts import contact_engine
+
+    from dem.walls import MeshWall
 
     runs = []
     for threshold in (10**9, 1):
         monkeypatch.setattr(contact_engine, "PARALLEL_CONTACTS", threshold)
+        monkeypatch.setattr(contact_engine, "PARALLEL_WALL_CONTACTS", threshold)
         g = np.arange(6) * 0.0199
         pos = np.stack(np.meshgrid(g, g, g, indexing="ij"), -1).reshape(-1, 3)
         rng = np.random.default_rng(3)
         st = dem.ParticleState(pos, radius=0.01, density=2500.0,
                                vel=0.2 * rng.standard_normal(pos.shape))
         sim = dem.Simulation(st, dt=1e-6)
-        sim.add_contact_law(HertzMindlin(E=1e7, nu=0.3, restitution=0.5, friction=0.5))
+        plate = MeshWall.box((0.3, 0.3, 0.01), center=(0.05, 0.05, -0.0149))  # touched
+        sim.add_contact_law(HertzMindlin(E=1e7, nu=0.3, restitution=0.5, friction=0.5,
+                                         walls=[plate]))
         sim.run(300)
         assert sim.contact_laws[0].n_particle_contacts > 0
+        assert plate.n_contacts > 0
         runs.append((st.pos.copy(), st.omega.copy()))
     np.testing.assert_array_equal(runs[0][0], runs[1][0])
     np.testing.assert_array_equal(runs[0][1], runs[1][1])

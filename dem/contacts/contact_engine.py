@@ -41,7 +41,7 @@ import numpy as np
 
 from .. import kernel_templates
 from ..gather import gather
-from ..parallel import PARALLEL_CONTACTS, PARALLEL_PARTICLES
+from ..parallel import PARALLEL_CONTACTS, PARALLEL_PARTICLES, PARALLEL_WALL_CONTACTS
 from ..walls import MeshWall, PlaneWall, mesh_topology
 from . import contact_loops
 from .detection import make_detector
@@ -381,9 +381,7 @@ class ContactEngine:
                       st.radius, st.mass, st.material, self.nmat, self.params, self.hist, dt,
                       self.out, self.overlap)
         if self.wp.size:
-            # serial: numba 0.68 fails to compile the parallel wall loop (parfor array
-            # analysis on closest_on_tri's tuples); wall contacts are few anyway
-            pw = self.loops["pw"][0]
+            pw = self.loops["pw"][1 if self.wp.size >= PARALLEL_WALL_CONTACTS else 0]
             touching += pw(self.wp, self.wk, self.npl, self.plane_pt, self.plane_n,
                            self.verts, self.faces, self.face_edges, self.edge_ptr,
                            self.edge_tris, self.vert_ptr, self.vert_tris, self.prim_vel,
@@ -413,16 +411,23 @@ class ContactEngine:
                 w.offset = w.offset + w._v_now * dt  # walls move with the particles
 
     def compile_pair_loops(self, sim) -> None:
-        """Compile (or load from numba's cache) both variants of the pair loop, serial and
-        parallel, for this engine's arrays, by a call over no pairs: a run whose
-        contacts cross :data:`~dem.parallel.PARALLEL_CONTACTS` uses both (what a warm-up
-        of the kernels calls)."""
+        """Compile (or load from numba's cache) both variants, serial and parallel, of the
+        particle and the wall contact loop for this engine's arrays, by a call over no
+        contacts: a run whose contacts cross :data:`~dem.parallel.PARALLEL_CONTACTS`
+        or :data:`~dem.parallel.PARALLEL_WALL_CONTACTS` uses both (what a warm-up of the
+        kernels calls)."""
         st = sim.state
         none = np.zeros(0, np.int64)
         for loop in self.loops["pp"]:
             loop(none, self.ci, self.cj, self.ov0, st.pos, st.vel, st.omega, st.radius,
                  st.mass, st.material, self.nmat, self.params, self.hist, sim.dt, self.out,
                  self.overlap)
+        for loop in self.loops["pw"]:
+            loop(none, none, self.npl, self.plane_pt, self.plane_n, self.verts, self.faces,
+                 self.face_edges, self.edge_ptr, self.edge_tris, self.vert_ptr,
+                 self.vert_tris, self.prim_vel, self.prim_mat, st.pos, st.vel, st.omega,
+                 st.radius, st.mass, st.material, self.nmat, self.params, self.whist, sim.dt,
+                 self.out, self.ci.size, self.wcpoint, self.woverlap)
 
     # ------------------------------------------------------------------ queries
     def active_pairs(self):

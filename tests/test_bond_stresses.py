@@ -1,6 +1,5 @@
 """The TBBM's reported stresses are the failure test's own (one definition, compiled), in
-both formulations and on either side of the parallel threshold; the count of bonds by
-failure mode is numpy's."""
+both formulations; the count of bonds by failure mode is numpy's."""
 
 from __future__ import annotations
 
@@ -8,7 +7,6 @@ import numpy as np
 import pytest
 
 import dem
-from dem.contacts import timoshenko
 from dem.contacts.bonded_law import BOND_MODES, count_modes
 from dem.quaternion import rotvec_to_quat
 
@@ -39,10 +37,7 @@ def _numpy_stresses(f, geom, tau_factor):
 @pytest.mark.parametrize("formulation,store", [("corotational", False),
                                                ("corotational", True),
                                                ("incremental", True)])
-@pytest.mark.parametrize("threshold", [1, 10**9])  # parallel kernels, serial ones
-def test_stresses_are_the_closed_form_of_the_local_loads(formulation, store, threshold,
-                                                         monkeypatch):
-    monkeypatch.setattr(timoshenko, "PARALLEL_BONDS", threshold)
+def test_stresses_are_the_closed_form_of_the_local_loads(formulation, store):
     st, law, rng = _chain(60, formulation, store)
     for step in range(3):  # deformed and turned: every load component non-zero
         st.quat[:] = rotvec_to_quat(0.05 * rng.standard_normal((st.n, 3)))
@@ -68,8 +63,6 @@ def test_a_bond_breaks_where_its_reported_stress_reaches_its_strength():
 
 def test_count_modes_is_bincount():
     rng = np.random.default_rng(2)
-    for dtype in (np.int8, np.intp):
-        mode = rng.integers(0, len(BOND_MODES), 1000).astype(dtype)
-        np.testing.assert_array_equal(count_modes(mode),
-                                      np.bincount(mode, minlength=len(BOND_MODES)))
+    mode = rng.integers(0, len(BOND_MODES), 1000).astype(np.int8)  # as the laws keep it
+    np.testing.assert_array_equal(count_modes(mode), np.bincount(mode, minlength=len(BOND_MODES)))
     assert count_modes(np.zeros(0, np.int8)).tolist() == [0] * len(BOND_MODES)

@@ -151,7 +151,6 @@ def test_serial_and_parallel_pair_loops_give_the_same_bits(monkeypatch):
     serial and always parallel: the same positions to the last bit (each contact writes
     its own rows; the loads reach the particles in the same order either way)."""
     from dem.contacts import contact_engine
-
     from dem.walls import MeshWall
 
     runs = []

@@ -11,7 +11,13 @@ from dem.lab import warmup
 from dem.lab.compression import CompressionTest
 from dem.lab.parameters import BondedMaterial
 from dem.lab.specimens import R_MAX, R_MIN
-from dem.parallel import PARALLEL_BONDS, PARALLEL_PARTICLES
+from dem.parallel import (
+    PARALLEL_BONDS,
+    PARALLEL_CONTACTS,
+    PARALLEL_INTEGRATION,
+    PARALLEL_PARTICLES,
+    PARALLEL_WALL_CONTACTS,
+)
 
 
 def test_stand_in_inside_the_mould_and_of_the_same_variants():
@@ -21,14 +27,23 @@ def test_stand_in_inside_the_mould_and_of_the_same_variants():
     assert np.all((p.positions[:, 2] >= r - 1e-12) & (p.positions[:, 2] <= 0.1 - r + 1e-12))
     test = CompressionTest(p, BondedMaterial.reference(dt=2e-7))
     assert test.sim.state.n < PARALLEL_PARTICLES  # as the real specimen's 2,519
+    assert PARALLEL_INTEGRATION <= test.sim.state.n
     assert test.bonds.n_bonds >= PARALLEL_BONDS  # as its 11,052
     assert test.bonds.adds_loads_directly
+    test.sim.run(1)
+    eng = test.sim.contact_laws[0].engine()
+    # what the second part compiles first: the variants these steps do not run
+    assert eng.active.size < PARALLEL_CONTACTS
+    assert eng.wp.size >= PARALLEL_WALL_CONTACTS
 
 
 class _Proc:
+    started: list = []
+
     def __init__(self, args, **kw):
         self.args, self.waited = args, False
         _Proc.last = self
+        _Proc.started.append(self)
 
     def poll(self):
         return None if not self.waited else 0  # still compiling until waited for
@@ -45,10 +60,15 @@ def test_meanwhile_starts_the_warm_up_and_waits(monkeypatch):
     imported = []  # while it waits, the main process imports what the crush imports
     monkeypatch.setattr(warmup, "import_what_the_crush_imports",
                         lambda: imported.append(_Proc.last.waited))
+    _Proc.started = []
     with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):
-        assert _Proc.last.args[1:3] == ["-m", "dem.lab.warmup"]
+        assert [p.args[1:] for p in _Proc.started] == [
+            ["-m", "dem.lab.warmup", "0.05", "0.1", "2e-07", "steps"]]  # beside the packing
         assert not _Proc.last.waited and not imported
-    assert _Proc.last.waited and imported == [False]  # before the wait, not after
+    # once the packing is done, the second part; both waited for
+    assert [p.args[-1] for p in _Proc.started] == ["steps", "later"]
+    assert all(p.waited for p in _Proc.started)
+    assert imported == [False]  # before the wait, not after
     _Proc.last = None
     monkeypatch.setenv("DEM_WARM_UP", "0")  # turned off: the packing alone
     with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):

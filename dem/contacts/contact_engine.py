@@ -154,6 +154,7 @@ class ContactEngine:
         self.wkeys = np.zeros(0, np.int64)
         self.overlap = np.zeros(0)
         self.woverlap = np.zeros(0)
+        self.wcpoint = np.zeros((0, 3))
         self.out = np.zeros((0, 12))
         self.n_rebuilds = 0
         self._travel = math.inf  # bound of the displacement since the last build (m)
@@ -410,24 +411,27 @@ class ContactEngine:
                 w._record(sim.step_count, time)
                 w.offset = w.offset + w._v_now * dt  # walls move with the particles
 
-    def compile_pair_loops(self, sim) -> None:
-        """Compile (or load from numba's cache) both variants, serial and parallel, of the
-        particle and the wall contact loop for this engine's arrays, by a call over no
-        contacts: a run whose contacts cross :data:`~dem.parallel.PARALLEL_CONTACTS`
+    def compile_pair_loops(self, sim, first: tuple[int, int] = (0, 0)) -> None:
+        """Compile (or load from numba's cache) both variants, serial (0) and parallel
+        (1), of the particle and the wall contact loop for this engine's arrays, by a call
+        over no contacts: a run whose contacts cross :data:`~dem.parallel.PARALLEL_CONTACTS`
         or :data:`~dem.parallel.PARALLEL_WALL_CONTACTS` uses both (what a warm-up of the
-        kernels calls)."""
+        kernels calls); ``first``: the variant of each loop, particle and wall, to compile
+        first. The lists need not be built yet."""
+        sim.pipeline  # noqa: B018 - the stages set up: the law's loops and the walls
         st = sim.state
         none = np.zeros(0, np.int64)
-        for loop in self.loops["pp"]:
-            loop(none, self.ci, self.cj, self.ov0, st.pos, st.vel, st.omega, st.radius,
-                 st.mass, st.material, self.nmat, self.params, self.hist, sim.dt, self.out,
-                 self.overlap)
-        for loop in self.loops["pw"]:
-            loop(none, none, self.npl, self.plane_pt, self.plane_n, self.verts, self.faces,
-                 self.face_edges, self.edge_ptr, self.edge_tris, self.vert_ptr,
-                 self.vert_tris, self.prim_vel, self.prim_mat, st.pos, st.vel, st.omega,
-                 st.radius, st.mass, st.material, self.nmat, self.params, self.whist, sim.dt,
-                 self.out, self.ci.size, self.wcpoint, self.woverlap)
+        for k in (first[0], 1 - first[0]):
+            self.loops["pp"][k](none, self.ci, self.cj, self.ov0, st.pos, st.vel, st.omega,
+                                st.radius, st.mass, st.material, self.nmat, self.params,
+                                self.hist, sim.dt, self.out, self.overlap)
+        for k in (first[1], 1 - first[1]):
+            self.loops["pw"][k](none, none, self.npl, self.plane_pt, self.plane_n,
+                                self.verts, self.faces, self.face_edges, self.edge_ptr,
+                                self.edge_tris, self.vert_ptr, self.vert_tris, self.prim_vel,
+                                self.prim_mat, st.pos, st.vel, st.omega, st.radius, st.mass,
+                                st.material, self.nmat, self.params, self.whist, sim.dt,
+                                self.out, self.ci.size, self.wcpoint, self.woverlap)
 
     # ------------------------------------------------------------------ queries
     def active_pairs(self):

@@ -797,29 +797,12 @@ def corot_loads_now(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, q
             rows[b, m] = g[m]
 
 
-def corot_stresses_impl(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
-                        bowing, intact, out):
-    """Peak tensile, peak compressive and shear stress (Pa) of every co-rotational bond
-    in the present configuration (general path) into ``out`` (n_bonds, 3), by the
-    failure test's own :func:`bond_stresses`; zero if broken."""
-    for b in nb.prange(bi.shape[0]):
-        if not intact[b]:
-            for m in range(3):
-                out[b, m] = 0.0
-            continue
-        _, _, f = corot_general_loads(b, bi, bj, pos, quat, L0, k, geom, strength,
-                                      tau_factor, qea, qeb, bowing)
-        nax, vy, vz, tor, may, maz, mby, mbz = f
-        s = bond_stresses(nax, vy, vz, tor, may, maz, mby, mbz, geom[b, 0], geom[b, 1],
-                          geom[b, 2], geom[b, 3], tau_factor)
-        for m in range(3):
-            out[b, m] = s[m]
-
-
-def local_stresses_impl(floc, geom, tau_factor, out):
+@nb.njit(cache=True, error_model="numpy")
+def local_stresses(floc, geom, tau_factor, out):
     """:func:`bond_stresses` of every bond from its local end loads ``floc`` (n_bonds,
-    12: ``F_a, M_a, F_b, M_b``, N and N m) into ``out`` (n_bonds, 3, Pa)."""
-    for b in nb.prange(floc.shape[0]):
+    12: ``F_a, M_a, F_b, M_b``, N and N m) into ``out`` (n_bonds, 3, Pa). Serial: cheap
+    beside the local forces it reads, where a parallel variant costs its compiling."""
+    for b in range(floc.shape[0]):
         s = bond_stresses(floc[b, 6], floc[b, 1], floc[b, 2], floc[b, 3], floc[b, 4],
                           floc[b, 5], floc[b, 10], floc[b, 11], geom[b, 0], geom[b, 1],
                           geom[b, 2], geom[b, 3], tau_factor)
@@ -832,10 +815,6 @@ def local_stresses_impl(floc, geom, tau_factor, out):
 corot_serial, corot_parallel = serial_and_parallel(corotational_impl,
                                                      error_model="numpy")
 incr_serial, incr_parallel = serial_and_parallel(incremental_impl, error_model="numpy")
-corot_stresses_serial, corot_stresses_parallel = serial_and_parallel(corot_stresses_impl,
-                                                                     error_model="numpy")
-local_stresses_serial, local_stresses_parallel = serial_and_parallel(local_stresses_impl,
-                                                                     error_model="numpy")
 corot_add = nb.njit(cache=True, parallel=True, error_model="numpy")(corotational_add_impl)
 
 

@@ -39,12 +39,9 @@ from .tbbm_kernels import (
     corot_loads_now,
     corot_parallel,
     corot_serial,
-    corot_stresses_parallel,
-    corot_stresses_serial,
     incr_parallel,
     incr_serial,
-    local_stresses_parallel,
-    local_stresses_serial,
+    local_stresses,
     tbbm_fused_loop,
     tbbm_kernel,
 )
@@ -374,26 +371,14 @@ class TimoshenkoBond(BondedLaw):
         """Peak tensile, peak compressive and shear stress per bond (Pa), (n_bonds, 3): the
         failure test's own stresses (:func:`~dem.contacts.tbbm_kernels.bond_stresses`) of
         :meth:`local_forces`, zero where broken."""
-        st = _LAST_STATE.get(self)
-        if self.formulation == "corotational" and not self.store_local_forces \
-                and st is not None:  # from the configuration, without the rows of floc
-            out = np.empty((self.n_bonds, 3))
-            kernel = corot_stresses_parallel if self.n_bonds >= PARALLEL_BONDS \
-                else corot_stresses_serial
-            kernel(self.i, self.j, st.pos, st.quat, self.L0, self.k, self.geom,
-                   self.strength, self.tau_factor, self.qea, self.qeb, self.bowing,
-                   self.intact, out)
-            return out
         return self._stresses_of(self.local_forces(), self.geom)
 
     def _stresses_of(self, f: np.ndarray, geom: np.ndarray) -> np.ndarray:
         """:func:`~dem.contacts.tbbm_kernels.bond_stresses` of the local end loads ``f``
         (n, 12) of bonds with sections ``geom`` (n, 4)."""
-        f = np.ascontiguousarray(f, dtype=float)
         out = np.empty((f.shape[0], 3))
-        kernel = local_stresses_parallel if f.shape[0] >= PARALLEL_BONDS \
-            else local_stresses_serial
-        kernel(f, np.ascontiguousarray(geom, dtype=float), self.tau_factor, out)
+        local_stresses(np.ascontiguousarray(f, dtype=float),
+                       np.ascontiguousarray(geom, dtype=float), self.tau_factor, out)
         return out
 
     def break_ratios(self, state, idx: np.ndarray) -> np.ndarray:

@@ -291,7 +291,7 @@ class RerunRecorder(Recorder):
                 self._rb = np.concatenate([getattr(law, "rb", np.full(law.n_bonds, np.nan))
                                            for law in laws]).astype(np.float32)
             frame["intact"] = np.concatenate([law.intact for law in laws])
-            frame["mode"] = np.concatenate([law.mode for law in laws]).astype(np.intp)
+            frame["mode"] = np.concatenate([law.mode for law in laws])
             frame["break_step"] = np.concatenate([law.break_step for law in laws])
             full = key or self.bonds_every is None or (
                 frame["step"] - self._bond_step >= self.bonds_every)

@@ -1,13 +1,17 @@
-"""Compile the crush's kernels in a second process while this one packs the specimen.
+"""Compile the crush's kernels in other processes while this one packs the specimen.
 
 A first run of ``dem compress`` packs the specimen (one core) and then compiles the
 kernels of the crush. :func:`crush_kernels_meanwhile` starts ``python -m dem.lab.warmup``
 beside the packing: it builds the same compression test on a stand-in specimen (a cubic
 lattice of as many spheres in the same mould, so that every stage picks the same serial
 or parallel variant), runs a few steps and so compiles those kernels into numba's disk
-cache, which the main process then loads instead of compiling. Nothing of the stand-in
-reaches the results; if the warm-up fails or is slow, the main process compiles what is
-missing itself. ``DEM_WARM_UP=0`` in the environment turns it off.
+cache, which the main process then loads instead of compiling. The compiling outlasts
+the packing, so once the packing is done a second warm-up process takes the kernels the
+crush needs later (:data:`PARTS`): the other variant of each contact loop, for when the
+contacts grow, and those of the recording; the core the packing used compiles them
+while the first process goes on. Nothing of the stand-in reaches the results; if a
+warm-up fails or is slow, the main process compiles what is missing itself.
+``DEM_WARM_UP=0`` in the environment turns it off.
 """
 
 from __future__ import annotations
@@ -26,28 +30,40 @@ import numpy as np
 WAIT_S = 300.0
 
 
+#: the warm-up's parts: the first runs beside the packing, the second once it is done
+PARTS = ("steps", "later")
+
+
 @contextlib.contextmanager
 def crush_kernels_meanwhile(diameter: float, height: float, dt: float) -> Iterator[None]:
     """Run the body (the packing) while a second process compiles the kernels of the crush
-    of a ``diameter`` x ``height`` (m) cylinder at time step ``dt`` (s); on leaving, wait
-    for it. Runs the body alone where numba has one thread (one core, or ``--threads 1``)
-    or with ``DEM_WARM_UP=0``."""
+    of a ``diameter`` x ``height`` (m) cylinder at time step ``dt`` (s), and a third the
+    rest once the body is done (:data:`PARTS`); on leaving, wait for both. Runs the body
+    alone where numba has one thread (one core, or ``--threads 1``) or with
+    ``DEM_WARM_UP=0``."""
     if nb.get_num_threads() < 2 or os.environ.get("DEM_WARM_UP") == "0":
         yield
         return
-    proc = subprocess.Popen([sys.executable, "-m", "dem.lab.warmup", repr(diameter),
-                             repr(height), repr(dt)], stdin=subprocess.DEVNULL,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    args = [repr(diameter), repr(height), repr(dt)]
+    procs = [_start(args, PARTS[0])]
     try:
         yield
     finally:
-        if proc.poll() is None:  # still compiling: spend the wait on what comes next
+        procs.append(_start(args, PARTS[1]))
+        if procs[0].poll() is None:  # still compiling: spend the wait on what comes next
             import_what_the_crush_imports()
-        try:
-            proc.wait(WAIT_S)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait()
+        for proc in procs:
+            try:
+                proc.wait(WAIT_S)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+
+
+def _start(args: list[str], part: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "dem.lab.warmup", *args, part],
+                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
 
 
 def import_what_the_crush_imports() -> None:
@@ -77,6 +93,10 @@ def stand_in(diameter: float, height: float, r: float):
 
 
 def main(argv: list[str]) -> int:
+    """``diameter height dt [part]``: build the test on the stand-in and compile the
+    kernels of ``part`` (:data:`PARTS`; default both): ``steps`` runs its first steps and
+    asks for the end loads and local forces, ``later`` compiles both variants of the
+    contact loops and the recording's kernels."""
     from ..contacts.bonded_law import count_modes
     from .compression import CompressionTest
     from .diagnostics import OrientationAtPeak
@@ -84,18 +104,27 @@ def main(argv: list[str]) -> int:
     from .specimens import R_MAX, R_MIN
     from .stopping import StopCriteria
 
-    diameter, height, dt = (float(a) for a in argv)
+    diameter, height, dt = (float(a) for a in argv[:3])
+    parts = argv[3:] or list(PARTS)
+    unknown = set(parts) - set(PARTS)
+    if unknown:
+        raise SystemExit(f"unknown warm-up part(s) {sorted(unknown)}; choose from {PARTS}")
     test = CompressionTest(stand_in(diameter, height, (R_MIN + R_MAX) / 2),
                            BondedMaterial.reference(dt=dt))
-    test.sim.add_operation(OrientationAtPeak(lambda s: test.stress_now(s), test.bonds),
-                           test.sample_every)
-    test.run(StopCriteria(max_steps=1), chunk=test.sample_every)
-    test.sim.contact_laws[0].engine().compile_pair_loops(test.sim)  # as contacts grow
-    test.bonds.end_loads()
-    test.bonds.local_forces()
-    test.bonds.stresses()  # the recording's, and its counts of the modes of every bond
-    count_modes(test.bonds.mode.astype(np.intp))
-    test.sim.kinetic_energy()
+    if "steps" in parts:
+        test.sim.add_operation(OrientationAtPeak(lambda s: test.stress_now(s), test.bonds),
+                               test.sample_every)
+        test.run(StopCriteria(max_steps=1), chunk=test.sample_every)
+        test.bonds.end_loads()
+        test.bonds.local_forces()
+    if "later" in parts:
+        # first the variants the stand-in's steps do not run (none of its pairs is free,
+        # its plates have more candidates than the parallel threshold); by the time the
+        # others come, those steps have compiled them into the cache
+        test.sim.contact_laws[0].engine().compile_pair_loops(test.sim, first=(1, 0))
+        test.bonds.stresses()  # the recording's, and its count of the bonds by mode
+        count_modes(test.bonds.mode)
+        test.sim.kinetic_energy()
     return 0
 
 

@@ -193,3 +193,28 @@ def test_box_is_trimesh_box_to_the_bit_without_importing_it():
         MeshWall.box((0.1, 0.1))
     with pytest.raises(dem.InputError, match="box center"):
         MeshWall.box((0.1, 0.1, 0.1), center=(0.0, np.nan, 0.0))
+
+
+def test_engine_wall_geometry_follows_the_moving_walls():
+    """The engine's compiled copy of the walls (points, vertices, reference points,
+    primitive velocities, the distance moved since the lists were built) is the walls'
+    own geometry after they moved, with a velocity function among them."""
+    floor = PlaneWall((0, 0, -0.01), (0, 0, 1), velocity=(0.0, 0.0, 0.3))
+    box = MeshWall.box((0.1, 0.1, 0.01), center=(0, 0, 0.03),
+                       velocity_function=lambda t: (0.1, 0.0, -40.0 * t))
+    pos = np.array([[0.0, 0, 0], [0.005, 0.001, 0.012]])
+    st = dem.ParticleState(pos, radius=0.005, density=2500.0)
+    sim = dem.Simulation(st, dt=1e-5)
+    law = HertzMindlin(E=1e7, nu=0.3, restitution=0.5, friction=0.5, walls=[floor, box])
+    sim.add_contact_law(law)
+    sim.run(40)
+    eng = law.engine()
+    moved = eng._sync_walls(sim.time)
+    np.testing.assert_array_equal(eng.plane_pt[0], floor.point)
+    np.testing.assert_array_equal(eng.verts, box.vertices)
+    np.testing.assert_array_equal(eng.wall_ref, [floor.reference_point, box.reference_point])
+    offsets = np.array([floor.offset, box.offset])
+    assert moved == np.max(np.linalg.norm(offsets - eng._offset_at_build, axis=1)) > 0
+    np.testing.assert_array_equal(eng.prim_vel[0], floor.velocity_at(sim.time))
+    np.testing.assert_array_equal(eng.prim_vel[1:], np.tile(box.velocity_at(sim.time), (12, 1)))
+    assert box.offset[2] < 0 < floor.offset[2]

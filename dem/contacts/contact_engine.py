@@ -58,7 +58,40 @@ def loops_for(kernel) -> dict:
 
 
 @nb.njit(cache=True)
+def wall_geometry(offset, base, verts0, vert_wall, npl, prim_wall, velocity, verts,
+                  plane_pt, ref, prim_vel, offset_at_build) -> float:
+    """The walls' geometry now, in one pass: each wall's reference point (``base``, a
+    plane's point or a mesh's centroid at creation, plus its ``offset``, m; the point of
+    the first ``npl``, planes), its mesh vertices (``verts0`` plus the offset of their
+    wall ``vert_wall``) and the velocity of each primitive (its wall's); returns how far
+    (m) the walls have moved at most since the lists were built (``offset_at_build``)."""
+    moved = 0.0
+    for k in range(offset.shape[0]):
+        d2 = 0.0
+        for r in range(3):
+            ref[k, r] = base[k, r] + offset[k, r]
+            if k < npl:
+                plane_pt[k, r] = ref[k, r]
+            d = offset[k, r] - offset_at_build[k, r]
+            d2 += d * d
+        moved = max(moved, math.sqrt(d2))
+    for v in range(verts0.shape[0]):
+        for r in range(3):
+            verts[v, r] = verts0[v, r] + offset[vert_wall[v], r]
+    for q in range(prim_wall.shape[0]):
+        for r in range(3):
+            prim_vel[q, r] = velocity[prim_wall[q], r]
+    return moved
+
+
+@nb.njit(cache=True)
 def _wall_totals(wk, prim_wall, out, row0, cpoint, overlap, ref, force, torque, maxov, count):
+    """Each wall's total force (N), moment about its reference point (N m), largest
+    overlap (m) and contact count, from its touching candidates."""
+    force[:] = 0.0
+    torque[:] = 0.0
+    maxov[:] = 0.0
+    count[:] = 0
     for b in range(wk.shape[0]):
         if overlap[b] <= 0.0:
             continue
@@ -222,9 +255,6 @@ class ContactEngine:
         (self.face_edges, self.edge_ptr, self.edge_tris, self.vert_ptr,
          self.vert_tris) = topo
         self.prim_wall = np.array(prim_wall, np.int64)
-        bounds = np.searchsorted(self.prim_wall, np.arange(len(self.planes) + len(self.meshes) + 1))
-        self.wall_prims = [slice(int(bounds[k]), int(bounds[k + 1]))
-                           for k in range(len(bounds) - 1)]
         self.prim_mat = np.array(prim_mat, np.int64)
         self.nprim = self.prim_wall.size
         self.prim_vel = np.zeros((self.nprim, 3))
@@ -235,19 +265,29 @@ class ContactEngine:
         self.wall_maxov = np.zeros(nw)
         self.wall_count = np.zeros(nw, np.int64)
         self._offset_at_build = np.zeros((nw, 3))
+        self.verts0 = self.verts.copy()
+        self.vert_wall = np.zeros(self.verts.shape[0], np.int64)
+        for m, sl in enumerate(self.mesh_vslices):
+            self.vert_wall[sl] = npl + m
+        self.wall_base = np.array([w.point0 for w in self.planes]
+                                  + [w.centroid0 for w in self.meshes], float).reshape(nw, 3)
+        self.wall_offset = np.zeros((nw, 3))
+        self.wall_velocity = np.zeros((nw, 3))
         self._walls_version = self.law._walls_version
         self._sync_walls(0.0)
 
-    def _sync_walls(self, time: float) -> None:
-        for k, w in enumerate(self.planes):
-            self.plane_pt[k] = w.point
-        for m, w in enumerate(self.meshes):
-            np.add(w.vertices0, w.offset, out=self.verts[self.mesh_vslices[m]])
+    def _sync_walls(self, time: float) -> float:
+        """The walls' positions and velocities at ``time`` (s) into the engine's arrays;
+        returns how far (m) they have moved at most since the lists were built."""
         for k, w in enumerate(self.wall_list):
-            self.wall_ref[k] = w.reference_point
+            self.wall_offset[k] = w.offset
             v = w.velocity_at(time)
-            self.prim_vel[self.wall_prims[k]] = v
+            self.wall_velocity[k] = v
             w._v_now = v
+        return wall_geometry(self.wall_offset, self.wall_base, self.verts0, self.vert_wall,
+                             self.npl, self.prim_wall, self.wall_velocity, self.verts,
+                             self.plane_pt, self.wall_ref, self.prim_vel,
+                             self._offset_at_build)
 
     # ------------------------------------------------------------------ lists
     def _rebuild(self, st) -> None:
@@ -361,12 +401,7 @@ class ContactEngine:
             self._setup_walls()
             self._force_rebuild = True
         time = sim.time
-        if self.wall_list:
-            self._sync_walls(time)
-            wall_moved = float(np.max(np.linalg.norm(
-                np.array([w.offset for w in self.wall_list]) - self._offset_at_build, axis=1)))
-        else:
-            wall_moved = 0.0
+        wall_moved = self._sync_walls(time) if self.wall_list else 0.0
         if self._force_rebuild or self._needs_rebuild(sim, wall_moved):
             self._force_rebuild = False
             self._rebuild(st)
@@ -396,20 +431,19 @@ class ContactEngine:
             gather(self.ptr, self.ent, self.out, st.force, st.torque,
                    st.n >= PARALLEL_PARTICLES)
         if self.wall_list:
-            self.wall_F.fill(0.0)
-            self.wall_M.fill(0.0)
-            self.wall_maxov.fill(0.0)
-            self.wall_count.fill(0)
             _wall_totals(self.wk, self.prim_wall, self.out, m, self.wcpoint, self.woverlap,
                          self.wall_ref, self.wall_F, self.wall_M, self.wall_maxov,
                          self.wall_count)
+            # each wall's rows of arrays made afresh this step (what a wall held before
+            # stays as it was); the walls move with the particles
+            force, torque = self.wall_F.copy(), self.wall_M.copy()
+            offset = self.wall_offset + self.wall_velocity * dt
+            maxov, count = self.wall_maxov.tolist(), self.wall_count.tolist()
             for k, w in enumerate(self.wall_list):
-                w.force = self.wall_F[k].copy()
-                w.torque = self.wall_M[k].copy()
-                w.max_overlap = float(self.wall_maxov[k])
-                w.n_contacts = int(self.wall_count[k])
+                w.force, w.torque = force[k], torque[k]
+                w.max_overlap, w.n_contacts = maxov[k], count[k]
                 w._record(sim.step_count, time)
-                w.offset = w.offset + w._v_now * dt  # walls move with the particles
+                w.offset = offset[k]
 
     def compile_pair_loops(self, sim, first: tuple[int, int] = (0, 0)) -> None:
         """Compile (or load from numba's cache) both variants, serial (0) and parallel

@@ -12,11 +12,32 @@ never had a bond.
 
 from __future__ import annotations
 
+import numba as nb
 import numpy as np
 
 from .contacts.bonded_law import BOND_MODES
 
 _FIELDS = ("step", "time", "mode", "law", "bond", "i", "j", "ratio", "x", "y", "z")
+
+
+@nb.njit(cache=True)
+def _break_rows(step, time, law_id, idx, bi, bj, mode, radius, pos, ratio, rows):
+    """The log's rows (:data:`_FIELDS`) of the bonds ``idx`` of one law, broken now: the
+    location ``x_i + r_i / (r_i + r_j) (x_j - x_i)`` in numpy's order of operations."""
+    for a in range(idx.shape[0]):
+        b = idx[a]
+        i, j = bi[b], bj[b]
+        w = radius[i] / (radius[i] + radius[j])
+        rows[a, 0] = step
+        rows[a, 1] = time
+        rows[a, 2] = mode[b]
+        rows[a, 3] = law_id
+        rows[a, 4] = b
+        rows[a, 5] = i
+        rows[a, 6] = j
+        rows[a, 7] = ratio[a]
+        for r in range(3):
+            rows[a, 8 + r] = pos[i, r] + w * (pos[j, r] - pos[i, r])
 
 
 class BreakageLog:
@@ -34,20 +55,11 @@ class BreakageLog:
         if idx.size == 0:
             return 0
         st = sim.state
-        i, j = law.i[idx], law.j[idx]
-        ri, rj = st.radius[i], st.radius[j]
-        loc = st.pos[i] + (ri / (ri + rj))[:, None] * (st.pos[j] - st.pos[i])
+        idx = np.ascontiguousarray(idx, dtype=np.int64)
         law_id = next((k for k, b in enumerate(sim.bond_laws) if b is law), -1)
         rows = np.empty((idx.size, len(_FIELDS)))
-        rows[:, 0] = sim.step_count
-        rows[:, 1] = sim.time
-        rows[:, 2] = law.mode[idx]
-        rows[:, 3] = law_id
-        rows[:, 4] = idx
-        rows[:, 5] = i
-        rows[:, 6] = j
-        rows[:, 7] = law.break_ratios(st, idx)
-        rows[:, 8:11] = loc
+        _break_rows(sim.step_count, sim.time, law_id, idx, law.i, law.j, law.mode,
+                    st.radius, st.pos, np.asarray(law.break_ratios(st, idx), float), rows)
         self._chunks.append(rows)
         self.n += idx.size
         return int(idx.size)

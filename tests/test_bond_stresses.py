@@ -66,3 +66,30 @@ def test_count_modes_is_bincount():
     mode = rng.integers(0, len(BOND_MODES), 1000).astype(np.int8)  # as the laws keep it
     np.testing.assert_array_equal(count_modes(mode), np.bincount(mode, minlength=len(BOND_MODES)))
     assert count_modes(np.zeros(0, np.int8)).tolist() == [0] * len(BOND_MODES)
+
+
+def test_the_log_of_a_break_holds_the_ratio_it_reached_and_where():
+    """Two spheres of unequal radii pulled apart: the bond breaks in tension; its log row
+    holds the step, the mode, its stress over strength in that step (at least 1, and what
+    the stresses of that configuration give) and the point between the spheres weighted by
+    their radii."""
+    pos = np.array([[0.0, 0.0, 0.0], [0.0099, 0.0, 0.0]])
+    st = dem.ParticleState(pos, radius=np.array([0.004, 0.006]), density=2700.0)
+    st.fixed[:] = True
+    st.prescribed[1, 0] = 0.05  # m/s along the bond
+    sim = dem.Simulation(st, dt=1e-6)
+    law = sim.add_bonds([0], [1], dem.TimoshenkoBond(E=70e9, nu=0.3, radius=0.003,
+                                                       strength=(1e9, 5e6, 1e9)))
+    seen = []
+    sim.add_operation(lambda s: seen.append((s.step_count, s.state.pos.copy())), 1)
+    sim.run(400)
+    log = sim.breakage.arrays()
+    assert log["step"].size == 1 and not law.intact[0]
+    step = int(log["step"][0])
+    assert log["mode"][0] == 2 and log["i"][0] == 0 and log["j"][0] == 1
+    before = dict(seen)[step]  # the positions the breaking step started from
+    stretch = np.linalg.norm(before[1] - before[0]) - 0.0099
+    sigma = 70e9 * stretch / 0.0099  # axial stress of the bar (Pa)
+    assert 1.0 <= log["ratio"][0] == pytest.approx(sigma / 5e6, rel=1e-6)
+    expected = before[0] + 0.4 * (before[1] - before[0])
+    np.testing.assert_allclose(log["location"][0], expected, rtol=0, atol=1e-15)

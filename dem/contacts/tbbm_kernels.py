@@ -798,6 +798,26 @@ def corot_loads_now(bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, q
 
 
 @nb.njit(cache=True, error_model="numpy")
+def corot_break_ratios(idx, bi, bj, pos, quat, L0, k, geom, strength, tau_factor, qea, qeb,
+                       bowing, out):
+    """Largest stress over strength (compression, tension, shear; NaN if one is) of each
+    co-rotational bond ``idx`` in the present configuration (general path), into ``out``:
+    what a bond that breaks in this step reached."""
+    for a in range(idx.shape[0]):
+        b = idx[a]
+        _, _, f = corot_general_loads(b, bi, bj, pos, quat, L0, k, geom, strength,
+                                      tau_factor, qea, qeb, bowing)
+        nax, vy, vz, tor, may, maz, mby, mbz = f
+        s_t, s_c, tau = bond_stresses(nax, vy, vz, tor, may, maz, mby, mbz, geom[b, 0],
+                                      geom[b, 1], geom[b, 2], geom[b, 3], tau_factor)
+        worst = s_c / strength[b, 0]
+        for r in (s_t / strength[b, 1], tau / strength[b, 2]):
+            if r > worst or r != r:  # np.max: a NaN wins
+                worst = r
+        out[a] = worst
+
+
+@nb.njit(cache=True, error_model="numpy")
 def local_stresses(floc, geom, tau_factor, out):
     """:func:`bond_stresses` of every bond from its local end loads ``floc`` (n_bonds,
     12: ``F_a, M_a, F_b, M_b``, N and N m) into ``out`` (n_bonds, 3, Pa). Serial: cheap

@@ -35,6 +35,7 @@ from .tbbm_kernels import (
     assemble_triplets,
     broken_now,
     corot_add,
+    corot_break_ratios,
     corot_energy,
     corot_loads_now,
     corot_parallel,
@@ -387,17 +388,11 @@ class TimoshenkoBond(BondedLaw):
         the forces it integrated, so NaN)."""
         if self.formulation != "corotational" or idx.size == 0:
             return np.full(idx.size, np.nan)
-        rows = np.zeros((idx.size, 12))
-        geom = np.ascontiguousarray(self.geom[idx])
-        corot_loads_now(self.i[idx], self.j[idx], state.pos, state.quat, self.L0[idx],
-                        np.ascontiguousarray(self.k[idx]), geom,
-                        np.ascontiguousarray(self.strength[idx]), self.tau_factor,
-                        np.ascontiguousarray(self.qea[idx]), np.ascontiguousarray(self.qeb[idx]),
-                        self.bowing, np.ones(idx.size, bool), rows, False)
-        s = self._stresses_of(rows, geom)
-        strength = self.strength[idx]  # compression, tension, shear
-        return np.max(np.column_stack([s[:, 1] / strength[:, 0], s[:, 0] / strength[:, 1],
-                                       s[:, 2] / strength[:, 2]]), axis=1)
+        out = np.empty(idx.size)
+        corot_break_ratios(np.ascontiguousarray(idx, dtype=np.int64), self.i, self.j,
+                           state.pos, state.quat, self.L0, self.k, self.geom, self.strength,
+                           self.tau_factor, self.qea, self.qeb, self.bowing, out)
+        return out
 
     def stiffness_triplets(self, state, bonds: np.ndarray | None = None):
         from ..quaternion import quat_to_matrix

@@ -96,7 +96,7 @@ def main(argv: list[str]) -> int:
     """``diameter height dt [part]``: build the test on the stand-in and compile the
     kernels of ``part`` (:data:`PARTS`; default both): ``steps`` runs its first steps and
     asks for the end loads and local forces, ``later`` compiles both variants of the
-    contact loops and the recording's kernels."""
+    contact loops, the recording's kernels and those of the log of broken bonds."""
     from ..contacts.bonded_law import count_modes
     from .compression import CompressionTest
     from .diagnostics import OrientationAtPeak
@@ -125,6 +125,8 @@ def main(argv: list[str]) -> int:
         test.bonds.stresses()  # the recording's, and its count of the bonds by mode
         count_modes(test.bonds.mode)
         test.sim.kinetic_energy()
+        # the log of broken bonds (a row for bond 0 in the stand-in's log, thrown away)
+        test.sim.breakage.record(test.sim, test.bonds, np.zeros(1, np.int64))
     return 0
 
 

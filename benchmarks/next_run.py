@@ -12,6 +12,10 @@ with the machine's load before and after.
 with the recording and the bond orientation at the peak (what ``dem compress`` adds),
 each stage of the step timed over the whole crush (:attr:`dem.Simulation.profile_stages`):
 where the crush's own time goes, as the bonds break and the contacts multiply.
+
+``--against REV`` times the next run of this tree and of the commit ``REV`` (checked out
+into a temporary git worktree, its own caches filled by one run first), alternated
+``--runs`` times in this environment: a speed-up measured side by side.
 """
 
 from __future__ import annotations
@@ -30,9 +34,38 @@ MARKS = {"start, imports, specimen": ("specimen ready",), "build": ("seed 0: cru
          "outputs": ("outputs in",)}
 
 
-def one_run(out: str) -> dict:
-    """Run ``dem compress --out out`` once; the seconds of each phase."""
-    return phases([sys.executable, "-m", "dem.cli", "compress", "--out", out])
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def one_run(out: str, tree: str = ROOT) -> dict:
+    """Run ``dem compress --out out`` once from the source ``tree``; the seconds of each
+    phase."""
+    env = {**os.environ, "PYTHONPATH": tree}
+    return phases([sys.executable, "-m", "dem.cli", "compress", "--out", out], cwd=tree,
+                  env=env)
+
+
+def against(rev: str, runs: int) -> None:
+    """Alternate the next run of this tree and of commit ``rev``, printing each."""
+    with tempfile.TemporaryDirectory() as tmp:
+        other = os.path.join(tmp, "tree")
+        subprocess.run(["git", "-C", ROOT, "worktree", "add", "--detach", "-q", other, rev],
+                       check=True)
+        try:
+            trees = {"this": ROOT, rev: other}
+            for name, tree in trees.items():  # fill each tree's caches (its own kernels)
+                one_run(os.path.join(tmp, f"warm-{name}"), tree)
+            for k in range(runs):
+                for name, tree in trees.items():
+                    before = os.getloadavg()[0]
+                    row = one_run(os.path.join(tmp, f"{name}{k}"), tree)
+                    print(json.dumps({"run": k + 1, "tree": name, **row,
+                                      "load_before": round(before, 2),
+                                      "load_after": round(os.getloadavg()[0], 2),
+                                      "cores": os.cpu_count()}), flush=True)
+        finally:
+            subprocess.run(["git", "-C", ROOT, "worktree", "remove", "--force", other],
+                           check=False)
 
 
 def phases(command: list[str] | str, cwd: str | None = None, env: dict | None = None
@@ -90,7 +123,12 @@ def main(argv=None) -> int:
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--stages", action="store_true",
                     help="time the crush's stages in this process instead")
+    ap.add_argument("--against", metavar="REV",
+                    help="alternate with the next run of commit REV")
     args = ap.parse_args(argv)
+    if args.against:
+        against(args.against, args.runs)
+        return 0
     if args.stages:
         with tempfile.TemporaryDirectory() as tmp:
             for record in (False, True):

@@ -194,8 +194,7 @@ class CompressionTest:
         from ..io import Events, RerunRecorder
 
         series = {"stress_MPa": lambda s: self.stress_now(s) / 1e6,
-                  "strain": lambda s: self.live(s)["strain"],
-                  "radial_strain": lambda s: self.live(s)["radial_strain"]}
+                  "strain": self.monitor.strain, "radial_strain": self.monitor.radial_strain}
         look = {"colour_by": "damage", "bonds": "utilisation", "series": series}
         if self.record_every is not None:
             return RerunRecorder(self.record, every=self.record_every, **look)

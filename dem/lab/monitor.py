@@ -119,16 +119,35 @@ class CompressionMonitor:
         """The stress (Pa) now, as :meth:`sample` gives it, without the rest of a row."""
         return self.stress_of(*self.plate_forces())
 
+    def heights(self, sim) -> tuple[float, float, float, float, float]:
+        """``(z_top, z_bottom, o_top, o_bottom, h)`` (m): the plates' loading faces as the
+        contact stage saw them, before this step moved them, their largest overlaps and
+        the specimen height they give."""
+        a = self.axis
+        dt = sim.dt if sim.step_count > 0 else 0.0
+        zt = self.z_top0 + self.top.offset[a] - self.top.velocity_at(sim.time)[a] * dt
+        zb = self.z_bottom0 + self.bottom.offset[a] - self.bottom.velocity_at(sim.time)[a] * dt
+        ot, ob = float(self.top.max_overlap), float(self.bottom.max_overlap)
+        return zt, zb, ot, ob, zt - zb + ot + ob
+
+    def strain(self, sim) -> float:
+        """The axial strain now, as :meth:`sample` gives it."""
+        return (self.h0 - self.heights(sim)[4]) / self.h0
+
+    def radial_strain(self, sim) -> float:
+        """The radial strain of the pairs now, as :meth:`sample` gives it (the first call
+        of either takes the reference diameter)."""
+        if self.d0 is None:
+            return float(self.sample(sim)[self.columns.index("radial_strain")])
+        dist = self.pair_distances(sim.state.pos)
+        dia = float(np.mean(dist)) if dist.size else float("nan")
+        return (dia - self.d0) / self.d0
+
     def sample(self, sim) -> np.ndarray:
         """The measures of the current step, in the order of ``self.columns`` (not kept)."""
         a = self.axis
-        dt = sim.dt if sim.step_count > 0 else 0.0
-        # the contact stage saw the plates before this step moved them
-        zt = self.z_top0 + self.top.offset[a] - self.top.velocity_at(sim.time)[a] * dt
-        zb = self.z_bottom0 + self.bottom.offset[a] - self.bottom.velocity_at(sim.time)[a] * dt
+        zt, zb, ot, ob, h = self.heights(sim)
         ft, fb = self.plate_forces()
-        ot, ob = float(self.top.max_overlap), float(self.bottom.max_overlap)
-        h = zt - zb + ot + ob
         if self.gauge is None:
             self.gauge = gauge_layers(sim.state.pos, sim.state.radius, self.axis)
         lo, hi = self.gauge

@@ -85,6 +85,37 @@ def wall_geometry(offset, base, verts0, vert_wall, npl, prim_wall, velocity, ver
 
 
 @nb.njit(cache=True)
+def _release_pairs(bonds, bi, bj, n, keys, excluded, active):
+    """The listed pairs (sorted ``keys``, ``i * n + j`` with ``i < j``) the broken
+    ``bonds`` joined, still ``excluded``: no longer excluded, merged into the sorted
+    ``active`` list, which is returned anew; None where none was listed and excluded."""
+    new = np.empty(bonds.shape[0], np.int64)
+    m = 0
+    for a in range(bonds.shape[0]):
+        i, j = bi[bonds[a]], bj[bonds[a]]
+        key = min(i, j) * n + max(i, j)
+        pos = min(np.searchsorted(keys, key), keys.shape[0] - 1)
+        if keys[pos] == key and excluded[pos]:
+            excluded[pos] = False  # a pair twice among the bonds: released once
+            new[m] = pos
+            m += 1
+    if m == 0:
+        return None
+    new = np.sort(new[:m])
+    out = np.empty(active.shape[0] + m, np.int64)
+    a = b = k = 0
+    while a < active.shape[0] or b < m:  # merge the two sorted lists
+        if b == m or (a < active.shape[0] and active[a] < new[b]):
+            out[k] = active[a]
+            a += 1
+        else:
+            out[k] = new[b]
+            b += 1
+        k += 1
+    return out
+
+
+@nb.njit(cache=True)
 def _wall_totals(wk, prim_wall, out, row0, cpoint, overlap, ref, force, torque, maxov, count):
     """Each wall's total force (N), moment about its reference point (N m), largest
     overlap (m) and contact count, from its touching candidates."""
@@ -383,16 +414,10 @@ class ContactEngine:
             if law is None or any(b is law for b in self.bond_laws):
                 self._exclusion_dirty = True
             return
-        bonds = np.asarray(bonds, np.int64)
-        i, j = law.i[bonds], law.j[bonds]
-        keys = np.minimum(i, j) * n + np.maximum(i, j)
-        pos = np.minimum(np.searchsorted(self.keys, keys), self.keys.size - 1)
-        new = pos[self.keys[pos] == keys]
-        new = new[self.excluded[new]]
-        if new.size:
-            self.excluded[new] = False
-            new = np.unique(new)  # a handful: merge into the sorted list without a hash
-            self.active = np.insert(self.active, np.searchsorted(self.active, new), new)
+        active = _release_pairs(np.ascontiguousarray(bonds, dtype=np.int64), law.i, law.j, n,
+                                self.keys, self.excluded, self.active)
+        if active is not None:
+            self.active = active
 
     # ------------------------------------------------------------------ step
     def step(self, sim) -> None:

@@ -126,7 +126,11 @@ def main(argv: list[str]) -> int:
         count_modes(test.bonds.mode)
         test.sim.kinetic_energy()
         # the log of broken bonds (a row for bond 0 in the stand-in's log, thrown away)
+        # and the release of broken bonds' pairs to the contacts (once listed, none here)
         test.sim.breakage.record(test.sim, test.bonds, np.zeros(1, np.int64))
+        contacts = test.sim.contact_laws[0]
+        contacts.engine().step(test.sim)
+        contacts.bonds_broken(test.sim, test.bonds, np.zeros(0, np.int64))
     return 0
 
 

@@ -21,6 +21,7 @@ import os
 import signal
 import sys
 import time
+import warnings
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
@@ -90,7 +91,13 @@ def _fork_worker(draws: list[Callable[[], object]]) -> int | None:
         if stream is not None:
             stream.flush()
     try:
-        pid = os.fork()
+        with warnings.catch_warnings():
+            # Python 3.12+ warns that a fork of a process with threads (numba's, rerun's)
+            # may deadlock in the child where it takes a lock another thread held; the
+            # worker draws with matplotlib alone, which takes none of theirs
+            warnings.filterwarnings("ignore", message=".*multi-threaded.*fork",
+                                    category=DeprecationWarning)
+            pid = os.fork()
     except OSError:
         return None
     if pid:

@@ -73,8 +73,10 @@ def entry() -> None:
     """The ``dem`` command: :func:`main`, then the exit. The process ends right after, so
     the heap is frozen first (:func:`gc.freeze`): the interpreter's teardown then skips
     its searches for garbage cycles through every object numba, matplotlib and rerun
-    made, which took most of the exit (``benchmarks.next_run``); the at-exit handlers,
-    the joins of threads and the closing of files run as ever."""
+    made, which took most of the exit (``benchmarks.next_run``). The at-exit handlers
+    and the joins of threads run as ever; an object kept alive only by a reference
+    cycle is not finalised (every output of the commands is closed before they
+    return)."""
     code = main()
     gc.freeze()
     sys.exit(code)

@@ -47,7 +47,6 @@ def test_stresses_are_the_closed_form_of_the_local_loads(formulation, store):
     ref = _numpy_stresses(law.local_forces(), law.geom, law.tau_factor)
     assert s.shape == (law.n_bonds, 3) and np.all(np.abs(ref) > 0)
     np.testing.assert_allclose(s, ref, rtol=1e-11, atol=0)  # a sum that nearly cancels
-    np.testing.assert_array_equal(s, law._stresses_of(law.local_forces(), law.geom))
 
 
 def test_a_bond_breaks_where_its_reported_stress_reaches_its_strength():

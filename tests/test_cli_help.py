@@ -100,15 +100,19 @@ def test_dem_run_in_a_log_talks_and_writes_under_runs(tmp_path):
 def test_the_dem_command_exits_with_main_s_code_after_freezing_the_heap(monkeypatch):
     import gc
 
-    import tomllib
-
     import dem.cli
+    from dem.io.scene import tomllib  # tomli before Python 3.11
 
     pyproject = tomllib.loads((Path(__file__).resolve().parents[1] / "pyproject.toml")
                               .read_text())
     assert pyproject["project"]["scripts"]["dem"] == "dem.cli:entry"
     frozen = []
-    monkeypatch.setattr(dem.cli, "main", lambda: 3)
+
+    def main():
+        assert frozen == []  # the heap is frozen after the work, not before
+        return 3
+
+    monkeypatch.setattr(dem.cli, "main", main)
     monkeypatch.setattr(gc, "freeze", lambda: frozen.append(True))
     with pytest.raises(SystemExit) as exit_:
         dem.cli.entry()

@@ -172,3 +172,27 @@ def test_serial_and_parallel_pair_loops_give_the_same_bits(monkeypatch):
         runs.append((st.pos.copy(), st.omega.copy()))
     np.testing.assert_array_equal(runs[0][0], runs[1][0])
     np.testing.assert_array_equal(runs[0][1], runs[1][1])
+
+
+def test_serial_and_parallel_integrators_give_the_same_bits(monkeypatch):
+    """The same spinning, damped, partly fixed particles advanced with the integrator
+    always serial and always parallel: the same state to the last bit (each particle is
+    its own; the top speed is a maximum)."""
+    from dem import simulation
+
+    runs = []
+    for threshold in (10**9, 1):
+        monkeypatch.setattr(simulation, "PARALLEL_INTEGRATION", threshold)
+        rng = np.random.default_rng(4)
+        pos = rng.random((600, 3))
+        st = dem.ParticleState(pos, radius=0.001, density=2500.0,
+                               vel=rng.standard_normal((600, 3)),
+                               omega=1e3 * rng.standard_normal((600, 3)))
+        st.fixed[::7, 2] = True
+        st.prescribed[::7, 2] = 0.5
+        sim = dem.Simulation(st, dt=1e-5, damping=0.2)
+        sim.gravity = np.array([0.0, 0.0, -9.81])
+        sim.run(50)
+        runs.append((st.pos.copy(), st.vel.copy(), st.quat.copy(), sim.max_speed))
+    for a, b in zip(*runs):
+        np.testing.assert_array_equal(a, b)

@@ -108,3 +108,47 @@ def test_bad_arguments_name_the_parameter(tmp_path):
         draw_figures(_jobs(tmp_path, 1), workers=0)
     with pytest.raises(InputError, match="timeout"):
         draw_figures(_jobs(tmp_path, 1), timeout=-1.0)
+
+
+def test_no_jobs_draw_nothing():
+    assert draw_figures({}) == {}
+
+
+def test_a_worker_killed_by_a_signal_has_its_figures_drawn_here(tmp_path):
+    import signal
+
+    me = os.getpid()
+
+    def dies_in_worker(path):
+        if os.getpid() != me:
+            os.kill(os.getpid(), signal.SIGKILL)
+        path.write_text("drawn")
+
+    jobs = {f"j{k}": (tmp_path / f"j{k}", lambda k=k: dies_in_worker(tmp_path / f"j{k}"))
+            for k in range(2)}
+    paths = draw_figures(jobs, workers=2)
+    assert all(p.read_text() == "drawn" for p in paths.values())
+
+
+def test_an_error_in_this_process_leaves_no_worker_behind(tmp_path):
+    me = os.getpid()
+    pids = tmp_path / "pids"
+    pids.mkdir()
+
+    def slow_worker_failing_parent(k):
+        if os.getpid() != me:
+            (pids / str(os.getpid())).touch()
+            time.sleep(60)
+        t0 = time.monotonic()  # the worker is drawing (asleep) when this share fails
+        while not any(pids.iterdir()) and time.monotonic() - t0 < 10:
+            time.sleep(0.01)
+        raise ValueError("parent's share failed")
+
+    jobs = {f"j{k}": (tmp_path / f"j{k}", lambda k=k: slow_worker_failing_parent(k))
+            for k in range(2)}
+    with pytest.raises(ValueError, match="parent's share"):
+        draw_figures(jobs, workers=2, timeout=60.0)
+    workers = list(pids.iterdir())
+    assert len(workers) == 1
+    with pytest.raises(ProcessLookupError):  # the worker was killed and reaped
+        os.kill(int(workers[0].name), 0)

@@ -6,6 +6,7 @@ while the second process runs, which is waited for."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from dem.lab import warmup
 from dem.lab.compression import CompressionTest
@@ -41,16 +42,19 @@ class _Proc:
     started: list = []
 
     def __init__(self, args, **kw):
-        self.args, self.waited = args, False
+        self.args, self.waited, self.killed = args, False, False
         _Proc.last = self
         _Proc.started.append(self)
 
     def poll(self):
-        return None if not self.waited else 0  # still compiling until waited for
+        return None if not (self.waited or self.killed) else 0  # compiling until waited
 
     def wait(self, timeout=None):
         self.waited = True
         return 0
+
+    def kill(self):
+        self.killed = True
 
 
 def test_meanwhile_starts_the_warm_up_and_waits(monkeypatch):
@@ -86,3 +90,25 @@ def test_the_crush_imports_are_importable():
 
     warmup.import_what_the_crush_imports()
     assert "rerun" in sys.modules and "matplotlib.pyplot" in sys.modules
+
+
+def test_a_failed_packing_starts_no_second_part_and_stops_the_first(monkeypatch):
+    monkeypatch.delenv("DEM_WARM_UP", raising=False)
+    monkeypatch.setattr(warmup.subprocess, "Popen", _Proc)
+    monkeypatch.setattr(warmup.nb, "get_num_threads", lambda: 2)
+    _Proc.started = []
+    with pytest.raises(KeyboardInterrupt):
+        with warmup.crush_kernels_meanwhile(0.05, 0.1, 2e-7):
+            raise KeyboardInterrupt  # the user stops the packing
+    assert [p.args[-1] for p in _Proc.started] == ["steps"]
+    assert _Proc.started[0].killed  # then reaped
+
+
+@pytest.mark.parametrize("part", ["steps", "later"])
+def test_each_part_runs_on_a_small_stand_in(part):
+    assert warmup.main(["0.02", "0.04", "2e-7", part]) == 0
+
+
+def test_an_unknown_part_is_refused():
+    with pytest.raises(SystemExit, match="unknown warm-up part"):
+        warmup.main(["0.02", "0.04", "2e-7", "everything"])

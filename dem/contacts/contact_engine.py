@@ -470,21 +470,22 @@ class ContactEngine:
                 w._record(sim.step_count, time)
                 w.offset = offset[k]
 
-    def compile_pair_loops(self, sim, first: tuple[int, int] = (0, 0)) -> None:
-        """Compile (or load from numba's cache) both variants, serial (0) and parallel
-        (1), of the particle and the wall contact loop for this engine's arrays, by a call
-        over no contacts: a run whose contacts cross :data:`~dem.parallel.PARALLEL_CONTACTS`
-        or :data:`~dem.parallel.PARALLEL_WALL_CONTACTS` uses both (what a warm-up of the
-        kernels calls); ``first``: the variant of each loop, particle and wall, to compile
-        first. The lists need not be built yet."""
+    def compile_pair_loops(self, sim, only: tuple[tuple[int, ...], tuple[int, ...]] = (
+            (0, 1), (0, 1))) -> None:
+        """Compile (or load from numba's cache) the variants ``only`` (serial 0, parallel
+        1; default both) of the particle and of the wall contact loop for this engine's
+        arrays, by a call over no contacts: a run whose contacts cross
+        :data:`~dem.parallel.PARALLEL_CONTACTS` or
+        :data:`~dem.parallel.PARALLEL_WALL_CONTACTS` uses both (what a warm-up of the
+        kernels calls). The lists need not be built yet."""
         sim.pipeline  # noqa: B018 - the stages set up: the law's loops and the walls
         st = sim.state
         none = np.zeros(0, np.int64)
-        for k in (first[0], 1 - first[0]):
+        for k in only[0]:
             self.loops["pp"][k](none, self.ci, self.cj, self.ov0, st.pos, st.vel, st.omega,
                                 st.radius, st.mass, st.material, self.nmat, self.params,
                                 self.hist, sim.dt, self.out, self.overlap)
-        for k in (first[1], 1 - first[1]):
+        for k in only[1]:
             self.loops["pw"][k](none, none, self.npl, self.plane_pt, self.plane_n,
                                 self.verts, self.faces, self.face_edges, self.edge_ptr,
                                 self.edge_tris, self.vert_ptr, self.vert_tris, self.prim_vel,

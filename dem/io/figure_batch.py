@@ -63,22 +63,24 @@ def draw_figures(jobs: Mapping[str, FigureJob], workers: int | None = None,
         check_range("workers", workers, 1, None)
     check_range("timeout", timeout, 0.0, None)
     names = list(jobs)
-    n = min(len(names), workers if workers is not None else usable_cores())
+    n = max(1, min(len(names), workers if workers is not None else usable_cores()))
     if n > 1 and not can_fork():
         n = 1
-    shares = [names[k::n] for k in range(max(n, 1))]
+    shares = [names[k::n] for k in range(n)]
     children: list[tuple[int, list[str]]] = []
-    for share in shares[1:]:
-        pid = _fork_worker([jobs[name][1] for name in share])
-        if pid is None:  # the fork failed: this process draws the share
-            shares[0] = shares[0] + share
-        else:
-            children.append((pid, share))
     try:
+        for share in shares[1:]:
+            pid = _fork_worker([jobs[name][1] for name in share])
+            if pid is None:  # the fork failed: this process draws the share
+                shares[0] = shares[0] + share
+            else:
+                children.append((pid, share))
         for name in shares[0]:
             jobs[name][1]()
-    finally:
         redo = _wait(children, timeout)
+    finally:  # an error or an interrupt here: no worker left behind
+        for pid, _ in children:
+            _kill(pid)
     for name in redo:  # raises here what failed in a worker
         jobs[name][1]()
     return {name: Path(jobs[name][0]) for name in names}
@@ -90,6 +92,9 @@ def _fork_worker(draws: list[Callable[[], object]]) -> int | None:
     for stream in (sys.stdout, sys.stderr):
         if stream is not None:
             stream.flush()
+    # no interrupt between the fork and the worker's own try: it would unwind into the
+    # parent's code (and run its exit handlers) in the worker
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
     try:
         with warnings.catch_warnings():
             # Python 3.12+ warns that a fork of a process with threads (numba's, rerun's)
@@ -99,11 +104,14 @@ def _fork_worker(draws: list[Callable[[], object]]) -> int | None:
                                     category=DeprecationWarning)
             pid = os.fork()
     except OSError:
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
         return None
     if pid:
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
         return pid
     code = 1  # the worker: nothing below may return into the parent's code
     try:
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
         gc.disable()
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, 1)
@@ -113,6 +121,16 @@ def _fork_worker(draws: list[Callable[[], object]]) -> int | None:
         code = 0
     finally:
         os._exit(code)
+
+
+def _kill(pid: int) -> None:
+    """Kill and reap worker ``pid`` if it is still there."""
+    try:
+        if os.waitpid(pid, os.WNOHANG) == (0, 0):
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+    except ChildProcessError:  # reaped already
+        pass
 
 
 def _wait(children: list[tuple[int, list[str]]], timeout: float) -> list[str]:
@@ -134,4 +152,5 @@ def _wait(children: list[tuple[int, list[str]]], timeout: float) -> list[str]:
             time.sleep(0.005)
         if not ok:
             redo += share
+    children.clear()  # every one reaped
     return redo

@@ -21,12 +21,13 @@ import math
 import os
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 
 import numba as nb
 import numpy as np
 
-#: the longest wait (s) for the warm-up once the packing is done
+#: the longest wait (s) for the warm-up, both parts, once the packing is done
 WAIT_S = 300.0
 
 
@@ -48,14 +49,18 @@ def crush_kernels_meanwhile(diameter: float, height: float, dt: float) -> Iterat
     procs = [_start(args, PARTS[0])]
     try:
         yield
-    finally:
-        procs.append(_start(args, PARTS[1]))
+        procs.append(_start(args, PARTS[1]))  # the packing done: the freed core
         if procs[0].poll() is None:  # still compiling: spend the wait on what comes next
             import_what_the_crush_imports()
+        deadline = time.monotonic() + WAIT_S
         for proc in procs:
             try:
-                proc.wait(WAIT_S)
+                proc.wait(max(0.0, deadline - time.monotonic()))
             except subprocess.TimeoutExpired:
+                pass  # killed below
+    finally:  # an error or an interrupt: the warm-up is not waited for
+        for proc in procs:
+            if proc.poll() is None:
                 proc.kill()
                 proc.wait()
 
@@ -95,9 +100,10 @@ def stand_in(diameter: float, height: float, r: float):
 def main(argv: list[str]) -> int:
     """``diameter height dt [part]``: build the test on the stand-in and compile the
     kernels of ``part`` (:data:`PARTS`; default both): ``steps`` runs its first steps and
-    asks for the end loads and local forces, ``later`` compiles both variants of the
-    contact loops, the recording's kernels and those of the log of broken bonds."""
+    asks for the end loads and local forces, ``later`` compiles the pair loop's other
+    variant, the recording's kernels and those of the log of broken bonds."""
     from ..contacts.bonded_law import count_modes
+    from ..contacts.tbbm_kernels import local_stresses
     from .compression import CompressionTest
     from .diagnostics import OrientationAtPeak
     from .parameters import BondedMaterial
@@ -118,19 +124,16 @@ def main(argv: list[str]) -> int:
         test.bonds.end_loads()
         test.bonds.local_forces()
     if "later" in parts:
-        # first the variants the stand-in's steps do not run (none of its pairs is free,
-        # its plates have more candidates than the parallel threshold); by the time the
-        # others come, those steps have compiled them into the cache
-        test.sim.contact_laws[0].engine().compile_pair_loops(test.sim, first=(1, 0))
-        test.bonds.stresses()  # the recording's, and its count of the bonds by mode
+        # what the stand-in's steps do not run, and nothing they do (two processes would
+        # compile it twice): the pair loop's parallel variant (none of its pairs is free),
+        # the recording's stresses and counts, the log of broken bonds (a row for bond 0
+        # in the stand-in's log, thrown away)
+        test.sim.contact_laws[0].engine().compile_pair_loops(test.sim, only=((1,), ()))
+        f = np.zeros((1, 12))
+        local_stresses(f, np.ones((1, 4)), 1.0, np.zeros((1, 3)))
         count_modes(test.bonds.mode)
         test.sim.kinetic_energy()
-        # the log of broken bonds (a row for bond 0 in the stand-in's log, thrown away)
-        # and the release of broken bonds' pairs to the contacts (once listed, none here)
         test.sim.breakage.record(test.sim, test.bonds, np.zeros(1, np.int64))
-        contacts = test.sim.contact_laws[0]
-        contacts.engine().step(test.sim)
-        contacts.bonds_broken(test.sim, test.bonds, np.zeros(0, np.int64))
     return 0
 
 

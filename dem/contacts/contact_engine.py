@@ -94,14 +94,24 @@ def _release_pairs(bonds, bi, bj, n, keys, excluded, active):
     for a in range(bonds.shape[0]):
         i, j = bi[bonds[a]], bj[bonds[a]]
         key = min(i, j) * n + max(i, j)
-        pos = min(np.searchsorted(keys, key), keys.shape[0] - 1)
+        lo, hi = 0, keys.shape[0]  # binary search: the first listed key >= key
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if keys[mid] < key:
+                lo = mid + 1
+            else:
+                hi = mid
+        pos = min(lo, keys.shape[0] - 1)
         if keys[pos] == key and excluded[pos]:
             excluded[pos] = False  # a pair twice among the bonds: released once
-            new[m] = pos
+            b = m  # insertion sort: a handful a step
+            while b > 0 and new[b - 1] > pos:
+                new[b] = new[b - 1]
+                b -= 1
+            new[b] = pos
             m += 1
     if m == 0:
         return None
-    new = np.sort(new[:m])
     out = np.empty(active.shape[0] + m, np.int64)
     a = b = k = 0
     while a < active.shape[0] or b < m:  # merge the two sorted lists

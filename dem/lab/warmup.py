@@ -101,8 +101,7 @@ def main(argv: list[str]) -> int:
     """``diameter height dt [part]``: build the test on the stand-in and compile the
     kernels of ``part`` (:data:`PARTS`; default both): ``steps`` runs its first steps and
     asks for the end loads and local forces, ``later`` compiles the pair loop's other
-    variant, the recording's kernels and those of the log of broken bonds."""
-    from ..contacts.bonded_law import count_modes
+    variant and the recording's kernels."""
     from ..contacts.tbbm_kernels import local_stresses
     from .compression import CompressionTest
     from .diagnostics import OrientationAtPeak
@@ -125,15 +124,12 @@ def main(argv: list[str]) -> int:
         test.bonds.local_forces()
     if "later" in parts:
         # what the stand-in's steps do not run, and nothing they do (two processes would
-        # compile it twice): the pair loop's parallel variant (none of its pairs is free),
-        # the recording's stresses and counts, the log of broken bonds (a row for bond 0
-        # in the stand-in's log, thrown away)
+        # compile it twice): the pair loop's parallel variant (none of its pairs is free)
+        # and the recording's stresses and kinetic energy (its bonds breaking in those
+        # steps compile the log's kernels there)
         test.sim.contact_laws[0].engine().compile_pair_loops(test.sim, only=((1,), ()))
-        f = np.zeros((1, 12))
-        local_stresses(f, np.ones((1, 4)), 1.0, np.zeros((1, 3)))
-        count_modes(test.bonds.mode)
+        local_stresses(np.zeros((1, 12)), np.ones((1, 4)), 1.0, np.zeros((1, 3)))
         test.sim.kinetic_energy()
-        test.sim.breakage.record(test.sim, test.bonds, np.zeros(1, np.int64))
     return 0
 
 

@@ -58,12 +58,17 @@ def test_workers_draw_in_other_processes(tmp_path):
     assert me in pids and len(pids) == 2  # the parent drew its share, one worker the rest
 
 
-def test_a_failing_worker_has_its_figures_drawn_by_the_parent(tmp_path):
+@pytest.mark.parametrize("how", ["raises", "killed"])
+def test_a_failing_worker_has_its_figures_drawn_by_the_parent(tmp_path, how):
+    import signal
+
     me = os.getpid()
 
     def only_in_parent(path):
-        if os.getpid() != me:
-            raise RuntimeError("worker failure")
+        if os.getpid() != me:  # the worker fails: an error, or killed by a signal
+            if how == "raises":
+                raise RuntimeError("worker failure")
+            os.kill(os.getpid(), signal.SIGKILL)
         path.write_text("drawn")
 
     jobs = {f"j{k}": (tmp_path / f"j{k}", lambda k=k: only_in_parent(tmp_path / f"j{k}"))
@@ -112,22 +117,6 @@ def test_bad_arguments_name_the_parameter(tmp_path):
 
 def test_no_jobs_draw_nothing():
     assert draw_figures({}) == {}
-
-
-def test_a_worker_killed_by_a_signal_has_its_figures_drawn_here(tmp_path):
-    import signal
-
-    me = os.getpid()
-
-    def dies_in_worker(path):
-        if os.getpid() != me:
-            os.kill(os.getpid(), signal.SIGKILL)
-        path.write_text("drawn")
-
-    jobs = {f"j{k}": (tmp_path / f"j{k}", lambda k=k: dies_in_worker(tmp_path / f"j{k}"))
-            for k in range(2)}
-    paths = draw_figures(jobs, workers=2)
-    assert all(p.read_text() == "drawn" for p in paths.values())
 
 
 def test_an_error_in_this_process_leaves_no_worker_behind(tmp_path):

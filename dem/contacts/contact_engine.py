@@ -448,17 +448,10 @@ class ContactEngine:
         m = self.ci.size
         par = self.active.size >= PARALLEL_CONTACTS
         pp = self.loops["pp"][1 if par else 0]
-        touching = pp(self.active, self.ci, self.cj, self.ov0, st.pos, st.vel, st.omega,
-                      st.radius, st.mass, st.material, self.nmat, self.params, self.hist, dt,
-                      self.out, self.overlap)
+        touching = pp(*self._pair_args(st, dt, self.active))
         if self.wp.size:
             pw = self.loops["pw"][1 if self.wp.size >= PARALLEL_WALL_CONTACTS else 0]
-            touching += pw(self.wp, self.wk, self.npl, self.plane_pt, self.plane_n,
-                           self.verts, self.faces, self.face_edges, self.edge_ptr,
-                           self.edge_tris, self.vert_ptr, self.vert_tris, self.prim_vel,
-                           self.prim_mat, st.pos, st.vel, st.omega, st.radius, st.mass,
-                           st.material, self.nmat, self.params, self.whist, dt, self.out, m,
-                           self.wcpoint, self.woverlap)
+            touching += pw(*self._wall_args(st, dt, self.wp, self.wk))
         if 4 * touching < self.ent.size:  # few touch: add those alone
             _scatter_touching(self.active, self.ci, self.cj, self.overlap, self.wp,
                               self.woverlap, self.out, m, st.force, st.torque)
@@ -492,16 +485,24 @@ class ContactEngine:
         st = sim.state
         none = np.zeros(0, np.int64)
         for k in only[0]:
-            self.loops["pp"][k](none, self.ci, self.cj, self.ov0, st.pos, st.vel, st.omega,
-                                st.radius, st.mass, st.material, self.nmat, self.params,
-                                self.hist, sim.dt, self.out, self.overlap)
+            self.loops["pp"][k](*self._pair_args(st, sim.dt, none))
         for k in only[1]:
-            self.loops["pw"][k](none, none, self.npl, self.plane_pt, self.plane_n,
-                                self.verts, self.faces, self.face_edges, self.edge_ptr,
-                                self.edge_tris, self.vert_ptr, self.vert_tris, self.prim_vel,
-                                self.prim_mat, st.pos, st.vel, st.omega, st.radius, st.mass,
-                                st.material, self.nmat, self.params, self.whist, sim.dt,
-                                self.out, self.ci.size, self.wcpoint, self.woverlap)
+            self.loops["pw"][k](*self._wall_args(st, sim.dt, none, none))
+
+    def _pair_args(self, st, dt: float, active: np.ndarray) -> tuple:
+        """The particle-pair loop's arguments, over the listed pairs ``active``."""
+        return (active, self.ci, self.cj, self.ov0, st.pos, st.vel, st.omega, st.radius,
+                st.mass, st.material, self.nmat, self.params, self.hist, dt, self.out,
+                self.overlap)
+
+    def _wall_args(self, st, dt: float, wp: np.ndarray, wk: np.ndarray) -> tuple:
+        """The wall loop's arguments, over the candidates ``wp`` (particles), ``wk``
+        (primitives)."""
+        return (wp, wk, self.npl, self.plane_pt, self.plane_n, self.verts, self.faces,
+                self.face_edges, self.edge_ptr, self.edge_tris, self.vert_ptr,
+                self.vert_tris, self.prim_vel, self.prim_mat, st.pos, st.vel, st.omega,
+                st.radius, st.mass, st.material, self.nmat, self.params, self.whist, dt,
+                self.out, self.ci.size, self.wcpoint, self.woverlap)
 
     # ------------------------------------------------------------------ queries
     def active_pairs(self):

@@ -23,6 +23,15 @@ from .errors import InputError
 from .validation import check_range, check_shape
 
 
+def _frozen(a) -> np.ndarray:
+    """A read-only copy of ``a``: a wall's reference geometry is the wall's own (the
+    caller's array is not aliased) and fixed (it moves by ``offset``; an in-place edit
+    would not reach the contact stage's copies, so it raises instead)."""
+    a = np.array(a, copy=True)
+    a.setflags(write=False)
+    return a
+
+
 class Wall:
     """Common state of a rigid wall (do not instantiate: use a subclass)."""
 
@@ -30,7 +39,8 @@ class Wall:
 
     def __init__(self, *, velocity=(0.0, 0.0, 0.0), velocity_function: Callable | None = None,
                  material: int = 0, name: str | None = None, record: bool = False):
-        self.velocity0 = np.asarray(check_range("wall velocity", velocity), float).reshape(3)
+        self.velocity0 = _frozen(np.asarray(check_range("wall velocity", velocity),
+                                            float).reshape(3))
         self.velocity_function = velocity_function
         if int(material) < 0:
             raise InputError(f"wall material = {material} is outside the allowed range [0, inf)")
@@ -77,12 +87,14 @@ class PlaneWall(Wall):
 
     def __init__(self, point, normal, **kw):
         super().__init__(**kw)
-        self.point0 = check_shape("plane point", point, (3,)).astype(float)
+        self.point0 = _frozen(check_shape("plane point", point, (3,)).astype(float))
+        if not np.all(np.isfinite(self.point0)):
+            raise InputError(f"plane point = {self.point0.tolist()} must be finite")
         nrm = check_shape("plane normal", normal, (3,)).astype(float)
         ln = float(np.linalg.norm(nrm))
         if not ln > 0 or not np.isfinite(ln):
             raise InputError(f"plane normal = {nrm} must be a non-zero finite vector")
-        self.normal = nrm / ln
+        self.normal = _frozen(nrm / ln)
 
     @property
     def point(self) -> np.ndarray:
@@ -121,19 +133,24 @@ class MeshWall(Wall):
             verts, faces = getattr(mesh, "vertices", None), getattr(mesh, "faces", None)
             if verts is None:
                 raise InputError("mesh must be a trimesh.Trimesh or a (vertices, faces) pair")
-        self.vertices0 = np.ascontiguousarray(check_shape("mesh vertices", verts, (-1, 3)))
+        self.vertices0 = _frozen(np.ascontiguousarray(check_shape("mesh vertices", verts,
+                                                                  (-1, 3)), dtype=float))
+        if not np.all(np.isfinite(self.vertices0)):
+            raise InputError("mesh vertices must be finite; vertex "
+                             f"{int(np.flatnonzero(~np.isfinite(self.vertices0).all(1))[0])} "
+                             "is not")
         faces = np.asarray(faces)
         if faces.ndim != 2 or faces.shape[1] != 3 or faces.shape[0] == 0:
             raise InputError(f"mesh faces must have shape Nx3 with N >= 1; got {faces.shape}")
         if faces.min() < 0 or faces.max() >= len(self.vertices0):
             raise InputError(f"mesh faces index vertices outside [0, {len(self.vertices0) - 1}]")
-        self.faces = np.ascontiguousarray(faces, dtype=np.int64)
+        self.faces = _frozen(np.ascontiguousarray(faces, dtype=np.int64))
         a, b, c = (self.vertices0[self.faces[:, k]] for k in range(3))
         area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
         if np.any(area <= 0):
             raise InputError(f"mesh face {int(np.flatnonzero(area <= 0)[0])} is degenerate "
                              "(zero area)")
-        self.centroid0 = self.vertices0.mean(axis=0)
+        self.centroid0 = _frozen(self.vertices0.mean(axis=0))
 
     @property
     def vertices(self) -> np.ndarray:

@@ -218,3 +218,36 @@ def test_engine_wall_geometry_follows_the_moving_walls():
     np.testing.assert_array_equal(eng.prim_vel[0], floor.velocity_at(sim.time))
     np.testing.assert_array_equal(eng.prim_vel[1:], np.tile(box.velocity_at(sim.time), (12, 1)))
     assert box.offset[2] < 0 < floor.offset[2]
+
+
+def test_wall_geometry_is_a_frozen_copy_of_the_input(tmp_path):
+    """A wall copies what it is given and its reference geometry cannot be edited in
+    place (the contact stage holds its own copy, so an edit would be silently ignored);
+    a snapshot restored into a live simulation keeps it so."""
+    from dem.io.snapshot import load_snapshot, save_snapshot
+
+    point, normal, vel = np.zeros(3), np.array([0.0, 0.0, 2.0]), np.array([0.0, 0.0, -0.1])
+    verts = np.array([[0, 0, 0.1], [1, 0, 0.1], [0, 1, 0.1]], float)
+    faces = np.array([[0, 1, 2]])
+    plane = PlaneWall(point, normal, velocity=vel)
+    mesh = MeshWall((verts, faces))
+    point[2], normal[2], vel[2], verts[0, 0], faces[0, 0] = 9.0, 9.0, 9.0, 9.0, 1
+    assert plane.point0.tolist() == [0, 0, 0] and plane.normal.tolist() == [0, 0, 1]
+    assert plane.velocity0.tolist() == [0, 0, -0.1]
+    assert mesh.vertices0[0, 0] == 0.0 and mesh.faces[0, 0] == 0
+    for a in (plane.point0, plane.normal, plane.velocity0, mesh.vertices0, mesh.faces,
+              mesh.centroid0):
+        with pytest.raises(ValueError, match="read-only"):
+            a[0] = 1
+    with pytest.raises(dem.InputError, match="plane point"):
+        PlaneWall((np.nan, 0, 0), (0, 0, 1))
+    with pytest.raises(dem.InputError, match="mesh vertices must be finite; vertex 1"):
+        MeshWall((np.array([[0, 0, 0], [np.inf, 0, 0], [0, 1, 0]]), faces))
+    sim, _, _ = _sim_with([plane, mesh], np.array([[0.3, 0.3, 0.05]]), 0.06)
+    sim.run(3)
+    save_snapshot(sim, tmp_path / "s.npz")
+    sim.run(2)
+    load_snapshot(sim, tmp_path / "s.npz")
+    assert sim.step_count == 3
+    assert not plane.point0.flags.writeable and not mesh.vertices0.flags.writeable
+    assert mesh.vertices0[0, 0] == 0.0 and plane.velocity0[2] == -0.1

@@ -409,6 +409,8 @@ class _Restorer:
                 out = current
             else:
                 out = np.array(saved)
+                if isinstance(current, np.ndarray) and not current.flags.writeable:
+                    out.setflags(write=False)  # a read-only array (a wall's) stays so
         elif t == "value":
             out = np.dtype(node["np"]).type(node["v"]) if "np" in node else node["v"]
         elif t == "ref":

@@ -29,3 +29,34 @@ def test_user_law_is_not_part_of_dem(mod):
 
     assert not hasattr(dem.contacts, "LinearSpringDashpot")
     assert issubclass(mod.LinearSpringDashpot, dem.contacts.NonBondedLaw)
+
+
+def test_user_law_serial_and_parallel_loops_give_the_same_bits(mod, monkeypatch):
+    """The user's kernel inside the particle and the wall contact loops, always serial
+    and always parallel: spheres poured into a box come to the same positions and spins
+    to the last bit (the parallel variants compile for a kernel dem has never seen)."""
+    import numpy as np
+
+    import dem
+    from dem.contacts import contact_engine
+    from dem.walls import MeshWall
+
+    runs = []
+    for threshold in (10**9, 1):
+        monkeypatch.setattr(contact_engine, "PARALLEL_CONTACTS", threshold)
+        monkeypatch.setattr(contact_engine, "PARALLEL_WALL_CONTACTS", threshold)
+        rng = np.random.default_rng(5)
+        g = np.stack(np.meshgrid(*[np.arange(5)] * 3, indexing="ij"), -1).reshape(-1, 3)
+        pos = (g - 2.0) * 0.0205 + rng.normal(0, 1e-4, g.shape)
+        pos[:, 2] += 0.05
+        st = dem.ParticleState(pos, radius=0.01, density=2500.0,
+                               vel=0.3 * rng.standard_normal(pos.shape))
+        box = MeshWall.box((0.16, 0.16, 0.2), center=(0, 0, 0.095))  # floor at -0.005
+        law = mod.LinearSpringDashpot(1e5, 0.5, mu=0.5, walls=[box])
+        sim = dem.Simulation(st, dt=5e-5, gravity=(0, 0, -9.81))
+        sim.add_contact_law(law)
+        sim.run(400)
+        assert law.engine().ci.size > 0 and box.n_contacts > 0
+        runs.append((st.pos.copy(), st.omega.copy(), box.force.copy()))
+    for a, b in zip(*runs):
+        np.testing.assert_array_equal(a, b)

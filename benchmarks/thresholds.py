@@ -69,22 +69,15 @@ def touching_lattice(side: int = 14, r: float = 1e-3):
 
 def contact_loop(sim, eng, m: int, parallel: bool):
     """The pair loop over the first ``m`` listed pairs, and its arguments."""
-    st = sim.state
     active = np.ascontiguousarray(np.arange(eng.ci.size)[:m])
-    return eng.loops["pp"][1 if parallel else 0], (
-        active, eng.ci, eng.cj, eng.ov0, st.pos, st.vel, st.omega, st.radius, st.mass,
-        st.material, eng.nmat, eng.params, eng.hist, sim.dt, eng.out, eng.overlap)
+    return (eng.loops["pp"][1 if parallel else 0],
+            eng.pair_loop_args(sim.state, sim.dt, active))
 
 
 def wall_loop(sim, eng, m: int, parallel: bool):
     """The wall loop over the first ``m`` wall candidates, and its arguments."""
-    st = sim.state
-    return eng.loops["pw"][1 if parallel else 0], (
-        np.ascontiguousarray(eng.wp[:m]), np.ascontiguousarray(eng.wk[:m]), eng.npl,
-        eng.plane_pt, eng.plane_n, eng.verts, eng.faces, eng.face_edges, eng.edge_ptr,
-        eng.edge_tris, eng.vert_ptr, eng.vert_tris, eng.prim_vel, eng.prim_mat, st.pos,
-        st.vel, st.omega, st.radius, st.mass, st.material, eng.nmat, eng.params, eng.whist,
-        sim.dt, eng.out, eng.ci.size, eng.wcpoint, eng.woverlap)
+    return eng.loops["pw"][1 if parallel else 0], eng.wall_loop_args(
+        sim.state, sim.dt, np.ascontiguousarray(eng.wp[:m]), np.ascontiguousarray(eng.wk[:m]))
 
 
 def best_us(fn, args: tuple, reps: int) -> float:

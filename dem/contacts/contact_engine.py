@@ -448,10 +448,10 @@ class ContactEngine:
         m = self.ci.size
         par = self.active.size >= PARALLEL_CONTACTS
         pp = self.loops["pp"][1 if par else 0]
-        touching = pp(*self._pair_args(st, dt, self.active))
+        touching = pp(*self.pair_loop_args(st, dt, self.active))
         if self.wp.size:
             pw = self.loops["pw"][1 if self.wp.size >= PARALLEL_WALL_CONTACTS else 0]
-            touching += pw(*self._wall_args(st, dt, self.wp, self.wk))
+            touching += pw(*self.wall_loop_args(st, dt, self.wp, self.wk))
         if 4 * touching < self.ent.size:  # few touch: add those alone
             _scatter_touching(self.active, self.ci, self.cj, self.overlap, self.wp,
                               self.woverlap, self.out, m, st.force, st.torque)
@@ -485,17 +485,17 @@ class ContactEngine:
         st = sim.state
         none = np.zeros(0, np.int64)
         for k in only[0]:
-            self.loops["pp"][k](*self._pair_args(st, sim.dt, none))
+            self.loops["pp"][k](*self.pair_loop_args(st, sim.dt, none))
         for k in only[1]:
-            self.loops["pw"][k](*self._wall_args(st, sim.dt, none, none))
+            self.loops["pw"][k](*self.wall_loop_args(st, sim.dt, none, none))
 
-    def _pair_args(self, st, dt: float, active: np.ndarray) -> tuple:
+    def pair_loop_args(self, st, dt: float, active: np.ndarray) -> tuple:
         """The particle-pair loop's arguments, over the listed pairs ``active``."""
         return (active, self.ci, self.cj, self.ov0, st.pos, st.vel, st.omega, st.radius,
                 st.mass, st.material, self.nmat, self.params, self.hist, dt, self.out,
                 self.overlap)
 
-    def _wall_args(self, st, dt: float, wp: np.ndarray, wk: np.ndarray) -> tuple:
+    def wall_loop_args(self, st, dt: float, wp: np.ndarray, wk: np.ndarray) -> tuple:
         """The wall loop's arguments, over the candidates ``wp`` (particles), ``wk``
         (primitives)."""
         return (wp, wk, self.npl, self.plane_pt, self.plane_n, self.verts, self.faces,

@@ -346,13 +346,31 @@ class Simulation:
         """Smallest speed a step can still resolve: ``eps max|x| / dt`` (m/s)."""
         return float(np.finfo(float).eps * np.max(np.abs(self.state.pos)) / self.dt)
 
+    def _integrator(self):
+        """The integrator variant a run of this scene uses (parallel from
+        :data:`~dem.parallel.PARALLEL_INTEGRATION` particles) and the inverse masses and
+        inertias it takes."""
+        st = self.state
+        inv_m = np.where(st.mass > 0, 1.0 / st.mass, 0.0)
+        inv_i = np.where(st.inertia > 0, 1.0 / st.inertia, 0.0)
+        return (leapfrog_parallel if st.n >= PARALLEL_INTEGRATION else leapfrog_serial,
+                inv_m, inv_i)
+
+    def compile_integrator(self) -> None:
+        """Compile (or load from numba's cache) the integrator variant a run of this scene
+        uses, by a step of zero length on copies of the state: nothing moves (what a
+        warm-up of the kernels calls)."""
+        integrate, inv_m, inv_i = self._integrator()
+        st = self.state
+        integrate(st.pos.copy(), st.vel.copy(), st.omega.copy(), st.quat.copy(),
+                  st.force.copy(), st.torque.copy(), inv_m, inv_i, st.radius, st.fixed,
+                  st.prescribed, 0.0, self.damping)
+
     def _advance(self, pipe: Pipeline, steps: int, static, k0: int = 0,
                  below: int = 0) -> int:
         st = self.state
         dt = self.dt
-        inv_m = np.where(st.mass > 0, 1.0 / st.mass, 0.0)
-        inv_i = np.where(st.inertia > 0, 1.0 / st.inertia, 0.0)
-        integrate = leapfrog_parallel if st.n >= PARALLEL_INTEGRATION else leapfrog_serial
+        integrate, inv_m, inv_i = self._integrator()
         vlim = self._guard_limit()
         stages = pipe.stages
         ops = self.operations

@@ -4,14 +4,14 @@ A first run of ``dem compress`` packs the specimen (one core) and then compiles 
 kernels of the crush. :func:`crush_kernels_meanwhile` starts ``python -m dem.lab.warmup``
 beside the packing: it builds the same compression test on a stand-in specimen (a cubic
 lattice of as many spheres in the same mould, so that every stage picks the same serial
-or parallel variant), runs a few steps and so compiles those kernels into numba's disk
-cache, which the main process then loads instead of compiling. The compiling outlasts
-the packing, so once the packing is done a second warm-up process takes the kernels the
-crush needs later (:data:`PARTS`): the other variant of each contact loop, for when the
-contacts grow, and those of the recording; the core the packing used compiles them
-while the first process goes on. Nothing of the stand-in reaches the results; if a
-warm-up fails or is slow, the main process compiles what is missing itself.
-``DEM_WARM_UP=0`` in the environment turns it off.
+or parallel variant) and compiles those kernels into numba's disk cache, which the main
+process then loads instead of compiling. The work is split in parts (:data:`PARTS`):
+the crush's first steps, whose step begins with the bond stage, and beside them the
+contact loops (both variants: the contacts grow as the bonds break) and the integrator,
+which are then in the cache before the first part's step reaches them; once the packing
+is done, the recording's kernels on the core it freed. Nothing of the stand-in reaches
+the results; if a warm-up fails or is slow, the main process compiles what is missing
+itself. ``DEM_WARM_UP=0`` in the environment turns it off.
 """
 
 from __future__ import annotations
@@ -31,25 +31,25 @@ import numpy as np
 WAIT_S = 300.0
 
 
-#: the warm-up's parts: the first runs beside the packing, the second once it is done
-PARTS = ("steps", "later")
+#: the warm-up's parts: all but the last run beside the packing, the last once it is done
+PARTS = ("steps", "loops", "later")
 
 
 @contextlib.contextmanager
 def crush_kernels_meanwhile(diameter: float, height: float, dt: float) -> Iterator[None]:
-    """Run the body (the packing) while a second process compiles the kernels of the crush
-    of a ``diameter`` x ``height`` (m) cylinder at time step ``dt`` (s), and a third the
-    rest once the body is done (:data:`PARTS`); on leaving, wait for both. Runs the body
-    alone where numba has one thread (one core, or ``--threads 1``) or with
+    """Run the body (the packing) while other processes compile the kernels of the crush
+    of a ``diameter`` x ``height`` (m) cylinder at time step ``dt`` (s), one per part of
+    :data:`PARTS`, the last once the body is done; on leaving, wait for them all. Runs
+    the body alone where numba has one thread (one core, or ``--threads 1``) or with
     ``DEM_WARM_UP=0``."""
     if nb.get_num_threads() < 2 or os.environ.get("DEM_WARM_UP") == "0":
         yield
         return
     args = [repr(diameter), repr(height), repr(dt)]
-    procs = [_start(args, PARTS[0])]
+    procs = [_start(args, part) for part in PARTS[:-1]]
     try:
         yield
-        procs.append(_start(args, PARTS[1]))  # the packing done: the freed core
+        procs.append(_start(args, PARTS[-1]))  # the packing done: the freed core
         if procs[0].poll() is None:  # still compiling: spend the wait on what comes next
             import_what_the_crush_imports()
         deadline = time.monotonic() + WAIT_S
@@ -98,10 +98,10 @@ def stand_in(diameter: float, height: float, r: float):
 
 
 def main(argv: list[str]) -> int:
-    """``diameter height dt [part]``: build the test on the stand-in and compile the
-    kernels of ``part`` (:data:`PARTS`; default both): ``steps`` runs its first steps and
-    asks for the end loads and local forces, ``later`` compiles the pair loop's other
-    variant and the recording's kernels."""
+    """``diameter height dt [part ...]``: build the test on the stand-in and compile the
+    kernels of each ``part`` (:data:`PARTS`; default all): ``steps`` runs its first steps
+    and asks for the end loads and local forces, ``loops`` compiles the contact loops and
+    the integrator, ``later`` the recording's kernels."""
     from ..contacts.tbbm_kernels import local_stresses
     from .compression import CompressionTest
     from .diagnostics import OrientationAtPeak
@@ -122,12 +122,17 @@ def main(argv: list[str]) -> int:
         test.run(StopCriteria(max_steps=1), chunk=test.sample_every)
         test.bonds.end_loads()
         test.bonds.local_forces()
+    if "loops" in parts:
+        # beside the first part, whose step starts with the bond stage: the pair loop's
+        # two variants (the crush starts serial and turns parallel as the contacts grow),
+        # the wall loop's parallel one (the stand-in touches both plates all over, as
+        # the specimen does: PARALLEL_WALL_CONTACTS) and the integrator
+        test.sim.contact_laws[0].engine().compile_pair_loops(test.sim, only=((0, 1), (1,)))
+        test.sim.compile_integrator()
     if "later" in parts:
-        # what the stand-in's steps do not run, and nothing they do (two processes would
-        # compile it twice): the pair loop's parallel variant (none of its pairs is free)
-        # and the recording's stresses and kinetic energy (its bonds breaking in those
-        # steps compile the log's kernels there)
-        test.sim.contact_laws[0].engine().compile_pair_loops(test.sim, only=((1,), ()))
+        # nothing the other parts compile (two processes would compile it twice): the
+        # recording's stresses and kinetic energy (the stand-in's bonds breaking in the
+        # first part's steps compile the log's kernels there)
         local_stresses(np.zeros((1, 12)), np.ones((1, 4)), 1.0, np.zeros((1, 3)))
         test.sim.kinetic_energy()
     return 0

@@ -1,7 +1,8 @@
 """The main job as a new user meets it: ``python -m benchmarks.fresh_clone [--runs 2]``.
 
 Clones this repository into a temporary folder and runs the README's main-job command
-there (its first code line, or ``--command``), each ``&&`` part timed on its own, with
+there (its first code line, or ``--command``; ``--rev`` checks another revision out
+first), each ``&&`` part timed on its own, with
 empty caches (a fresh ``NUMBA_CACHE_DIR``, ``DEM_CACHE``, ``DEM_LOOPS_DIR`` and
 ``XDG_CACHE_HOME``, so uv's package cache is empty too); then runs its last part (``dem
 compress``) again (``--runs``) to time the next run, with the caches now warm, each run
@@ -48,6 +49,8 @@ def main(argv=None) -> int:
     ap.add_argument("--command", default=None,
                     help="the main-job command to time (default: the README's)")
     ap.add_argument("--no-pip-cache", action="store_true")
+    ap.add_argument("--rev", default=None,
+                    help="check this revision out in the clone (default: the branch's head)")
     a = ap.parse_args(argv)
     command = a.command or readme_command()
     parts = [c.strip() for c in command.split("&&")]
@@ -64,6 +67,8 @@ def main(argv=None) -> int:
         clone = tmp / "dem"
         load0 = os.getloadavg()[0]
         t_clone = _timed(f"git clone -q {ROOT} {clone}", tmp, env)
+        if a.rev:
+            _timed(f"git checkout -q {a.rev}", clone, env)
         setup = {part: round(_timed(part, clone, env), 1) for part in parts[:-1]}
         for k in range(a.runs):
             split = phases(parts[-1], str(clone), env)  # each printed line timestamped
@@ -72,7 +77,9 @@ def main(argv=None) -> int:
                    "load_before": load0, "load_after": os.getloadavg()[0],
                    "cores": os.cpu_count()}
             if k == 0:
-                row.update(command=command, clone_s=round(t_clone, 1), setup_s=setup,
+                rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=clone,
+                                     capture_output=True, text=True).stdout.strip()
+                row.update(command=command, rev=rev, clone_s=round(t_clone, 1), setup_s=setup,
                            total_s=round(t_clone + sum(setup.values()) + t_run, 1))
             print(json.dumps(row), flush=True)
             load0 = os.getloadavg()[0]

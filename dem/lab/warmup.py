@@ -123,11 +123,14 @@ def main(argv: list[str]) -> int:
         test.bonds.end_loads()
         test.bonds.local_forces()
     if "loops" in parts:
-        # beside the first part, whose step starts with the bond stage: the pair loop's
-        # two variants (the crush starts serial and turns parallel as the contacts grow),
-        # the wall loop's parallel one (the stand-in touches both plates all over, as
-        # the specimen does: PARALLEL_WALL_CONTACTS) and the integrator
-        test.sim.contact_laws[0].engine().compile_pair_loops(test.sim, only=((0, 1), (1,)))
+        # beside the first part, whose step starts with the bond stage: a contact step on
+        # the stand-in (its detection, the variants of the loops the crush starts with,
+        # the walls' bookkeeping), the pair loop's parallel variant (for when the contacts
+        # grow) and the integrator
+        eng = test.sim.contact_laws[0].engine()
+        eng.compile_pair_loops(test.sim, only=((), ()))  # the stages set up
+        eng.step(test.sim)
+        eng.compile_pair_loops(test.sim, only=((1,), ()))
         test.sim.compile_integrator()
     if "later" in parts:
         # nothing the other parts compile (two processes would compile it twice): the

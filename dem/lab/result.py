@@ -3,8 +3,9 @@ broken-bond log and the damage per particle, written as CSV, JSON and PNGs."""
 
 from __future__ import annotations
 
+import functools
 import json
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -154,43 +155,37 @@ class CompressionResult:
         pairs, the bond orientation at the peak and the bonds per particle."""
         from .eurocode import plot_normalised
 
-        out = Path(out)
         gap = self.series["z_top"] - self.series["z_bottom"]
         travel = 1.0 - gap / gap[0]  # plate travel over the initial height
         counts = {m: self.series[f"broken_{m}"] for m in _MODES}
-        path = {name: out / f"{prefix}_{name}.png" for name in (
-            "stress_strain", "broken_bonds", "damage_slice", "normalised", "secant_poisson",
-            "radial_pairs", "bond_orientation", "bonds_per_particle")}
-        jobs: dict[str, FigureJob] = {
-            "stress_strain": (path["stress_strain"], lambda: plot_stress_strain(
-                self.strain, self.stress, path["stress_strain"], title=title,
-                travel_strain=travel)),
-            "broken_bonds": (path["broken_bonds"], lambda: plot_broken_bonds(
-                travel, counts, path["broken_bonds"], total_bonds=self.info["bonds"],
+        # name -> draw(path); each figure goes to <out>/<prefix>_<name>.png
+        draws: dict[str, Callable[[Path], object]] = {
+            "stress_strain": lambda p: plot_stress_strain(
+                self.strain, self.stress, p, title=title, travel_strain=travel),
+            "broken_bonds": lambda p: plot_broken_bonds(
+                travel, counts, p, total_bonds=self.info["bonds"],
                 xlabel="plate travel / initial height (\u2030; monotonic, unlike the "
-                       "measured strain)")),
-            "damage_slice": (path["damage_slice"],
-                             lambda: self.plot_damage(path["damage_slice"])),
-            "normalised": (path["normalised"],
-                           lambda: plot_normalised([self], path["normalised"])),
-            "secant_poisson": (path["secant_poisson"], lambda: plot_secant_and_poisson(
-                self.strain, self.stress, self.series["radial_strain"],
-                path["secant_poisson"]))}
+                       "measured strain)"),
+            "damage_slice": self.plot_damage,
+            "normalised": lambda p: plot_normalised([self], p),
+            "secant_poisson": lambda p: plot_secant_and_poisson(
+                self.strain, self.stress, self.series["radial_strain"], p)}
         pairs = [c for c in self.series if c.startswith("radial_strain_pair_")]
         if pairs:
-            jobs["radial_pairs"] = (path["radial_pairs"], lambda: plot_radial_pairs(
+            draws["radial_pairs"] = lambda p: plot_radial_pairs(
                 self.strain, self.stress, np.column_stack([self.series[c] for c in pairs]),
-                path["radial_pairs"], radial_strain=self.series["radial_strain"]))
+                p, radial_strain=self.series["radial_strain"])
         at_peak = self.info.get("bond_inclination_share_10deg_at_peak")
         if at_peak:
-            jobs["bond_orientation"] = (path["bond_orientation"], lambda: plot_bond_orientation(
-                self.info["bond_inclination_share_10deg"], at_peak, path["bond_orientation"]))
+            draws["bond_orientation"] = lambda p: plot_bond_orientation(
+                self.info["bond_inclination_share_10deg"], at_peak, p)
         hist = self.info.get("bonds_per_particle_histogram")
         if hist:
-            jobs["bonds_per_particle"] = (path["bonds_per_particle"],
-                                          lambda: plot_bonds_per_particle(
-                np.repeat(np.arange(len(hist)), hist), path["bonds_per_particle"]))
-        return jobs
+            draws["bonds_per_particle"] = lambda p: plot_bonds_per_particle(
+                np.repeat(np.arange(len(hist)), hist), p)
+        paths = {name: Path(out) / f"{prefix}_{name}.png" for name in draws}
+        return {name: (paths[name], functools.partial(draw, paths[name]))
+                for name, draw in draws.items()}
 
     def plot_damage(self, path: str | Path) -> Path:
         """Damage in a vertical slab through the axis, turned so that the slab contains the

@@ -237,13 +237,15 @@ def test_cli_names_the_bad_input_without_a_traceback(capsys, tmp_path):
 
 
 def test_each_page_prints_its_own_notes(tmp_path):
-    from dem.lab.studies_report import _claim_metric, study_notes
+    from dem.lab.studies_report import _claim_metric
+    from dem.lab.study_notes import Note, study_notes
     from dem.lab.thesis_data import Claim
 
     f = tmp_path / "notes.toml"
-    f.write_text('[E_b]\ntext = "small"\nthesis_text = "big"\n[nu_b]\ntext = "only small"\n')
-    assert study_notes(f, "small") == {"E_b": "small", "nu_b": "only small"}
-    assert study_notes(f, "thesis") == {"E_b": "big"}
+    f.write_text('[E_b]\ntext = "small"\nresults = "abc"\nthesis_text = "big"\n'
+                 '[nu_b]\ntext = "only small"\n')
+    assert study_notes(f, "small") == {"E_b": Note("small", "abc"), "nu_b": Note("only small")}
+    assert study_notes(f, "thesis") == {"E_b": Note("big")}
     # a statement on the bonds broken after the peak is not judged on those at the peak
     after = Claim("broken", "decreasing", "the eventual number", at="eventual (total) count")
     assert _claim_metric(after) == "broken_end"

@@ -21,6 +21,7 @@ from .report_format import fmt as _fmt
 from .report_format import pct as _pct
 from .studies import SIZES, StudyResults
 from .study_gaps import gaps_section
+from .study_notes import reading, study_notes
 from .study_trends import agrees, band, shape
 from .thesis_data import ThesisStudy, thesis_reference, thesis_studies
 
@@ -173,23 +174,6 @@ def plot_study(view: StudyView, path: Path) -> Path:
 
 
 # ---------------------------------------------------------------------- page
-#: notes on what our results show and why they differ, per study id (kept with the data)
-NOTES = Path(__file__).parent / "data" / "study_notes.toml"
-
-
-def study_notes(path: Path = NOTES, size: str = "small") -> dict[str, str]:
-    """The committed notes per study id (``{id: text}``) for the ``size`` page: ``text``
-    for the small specimen's, ``thesis_text`` for the thesis-size one; none where the
-    file is absent."""
-    from .thesis_data import tomllib
-
-    if not path.exists():
-        return {}
-    key = "text" if size == "small" else f"{size}_text"
-    with open(path, "rb") as fh:
-        return {k: str(v[key]) for k, v in tomllib.load(fh).items() if key in v}
-
-
 def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
     s = view.study
     unit = f" ({s.unit})" if s.unit else ""
@@ -288,9 +272,8 @@ def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
             lines.append(f"| {where}: {c.quantity} | {c.direction}: \"{text}\" | {ours} | "
                          f"{verdict} |")
         lines.append("")
-    note = study_notes(size=view.res.plan.size).get(s.id)
-    if note:  # each page's notes read its own specimen's numbers
-        lines += [f"**Reading it.** {note.strip()}", ""]
+    # each page's notes read its own specimen's numbers
+    lines += reading(study_notes(size=view.res.plan.size).get(s.id), lines)
     summary = {"id": s.id, "title": s.title, "section": s.section,
                "claims": sum(v is not None for v in verdicts),
                "unjudged": sum(v is None for v in verdicts),

@@ -12,6 +12,7 @@ import numpy as np
 from . import wall_layer
 from .report_format import pct
 from .studies import CHOICES, SIZES, StudyResults
+from .study_notes import Note, reading
 from .thesis_data import thesis_reference
 
 
@@ -39,7 +40,7 @@ def _pair(res: StudyResults, run_a, run_b, key: str) -> float:
     return a[key] / b[key] - 1.0
 
 
-def gaps_section(res: StudyResults, fig_dir: Path, rel: str, note: str | None = None
+def gaps_section(res: StudyResults, fig_dir: Path, rel: str, note: Note | None = None
                  ) -> list[str]:
     """The reference case against the thesis: each candidate cause of the gap, measured;
     ``note`` (the page's committed reading of it) closes the section."""
@@ -127,9 +128,7 @@ def gaps_section(res: StudyResults, fig_dir: Path, rel: str, note: str | None = 
                   "wall_profile.png)"]
     lines += _accounted(packs, bpp_share, res)
     lines += _strength_left(packs, moves, res, wall.get(fc))
-    if note:
-        lines += ["", f"**Reading it.** {note.strip()}"]
-    return lines + [""]
+    return lines + [""] + reading(note, lines)
 
 
 #: the model choices the gap table measures: (label, the run's change as named in

@@ -11,6 +11,10 @@ not in the table (another process); its CPU time is printed beside the command's
     python -m benchmarks.cold_start                  # dem compress, into a temp folder
     python -m benchmarks.cold_start --json out.json  # also the table as JSON
     python -m benchmarks.cold_start --no-warm-up     # every kernel compiled in the command
+    python -m benchmarks.cold_start --against REV    # alternated with commit REV, cold
+
+``--against`` runs ``--command`` cold (empty caches each time) from this tree and from a
+git worktree of ``REV`` in turn, ``--runs`` rounds, one JSON line per run.
 
 The conditions (cores, load average) are printed with the figures.
 """
@@ -62,9 +66,17 @@ with open(sys.argv[1], "w") as fh:
 """
 
 
-def run(args: list[str], cache: Path, out: Path, warm_up: bool = True) -> dict:
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run(args: list[str], cache: Path, out: Path, warm_up: bool = True,
+        tree: Path | None = None) -> dict:
+    """Run ``dem args`` in a fresh process with numba's cache in ``cache``, from the
+    source ``tree`` (default: this one); its compiles, wall and CPU seconds."""
     env = {**os.environ, "NUMBA_CACHE_DIR": str(cache), "MPLBACKEND": "Agg",
            "DEM_WARM_UP": "1" if warm_up else "0"}
+    if tree is not None:
+        env["PYTHONPATH"] = str(tree)  # the warm-up's processes inherit it
     t0 = time.perf_counter()
     subprocess.run([sys.executable, "-c", CHILD, str(out), *args], env=env, check=True,
                    stdout=subprocess.DEVNULL)
@@ -87,6 +99,34 @@ def table(res: dict, top: int = 25) -> list[dict]:
     return rows[:top] if top else rows
 
 
+def against(rev: str, runs: int, command: str, warm_up: bool) -> None:
+    """Alternate cold runs of ``dem command`` (empty caches each: the packing and every
+    compile) from this tree and from commit ``rev`` (a temporary git worktree), printing
+    one JSON line per run."""
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        other = tmp / "tree"
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q",
+                        str(other), rev], check=True)
+        try:
+            for k in range(runs):
+                for name, tree in (("this", ROOT), (rev, other)):
+                    d = tmp / f"{name}{k}"
+                    args = [*command.split(), "--out", str(d / "out")]
+                    if "compress" in args and "--cache" not in args:
+                        args += ["--cache", str(d / "specimens")]
+                    before = os.getloadavg()[0]
+                    res = run(args, d / "numba", tmp / "res.json", warm_up, tree)
+                    print(json.dumps({"run": k + 1, "tree": name, "command": command,
+                                      "cold_s": round(res["process_s"], 2),
+                                      "load_before": round(before, 2),
+                                      "load_after": round(os.getloadavg()[0], 2),
+                                      "cores": os.cpu_count()}), flush=True)
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
+                            str(other)], check=False)
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--command", default="compress --no-record",
@@ -97,7 +137,13 @@ def main() -> int:
                    help="compile every kernel in the command (DEM_WARM_UP=0): the full table")
     p.add_argument("--numba-cache", default=None,
                    help="an empty folder for numba's cache, kept afterwards (default: a temp one)")
+    p.add_argument("--against", default=None, metavar="REV",
+                   help="instead, alternate cold runs of this tree and of commit REV")
+    p.add_argument("--runs", type=int, default=3, help="rounds of --against")
     a = p.parse_args()
+    if a.against:
+        against(a.against, a.runs, a.command, not a.no_warm_up)
+        return 0
     load = os.getloadavg()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)

@@ -14,7 +14,8 @@ not in the table (another process); its CPU time is printed beside the command's
     python -m benchmarks.cold_start --against REV    # alternated with commit REV, cold
 
 ``--against`` runs ``--command`` cold (empty caches each time) from this tree and from a
-git worktree of ``REV`` in turn, ``--runs`` rounds, one JSON line per run.
+git worktree of ``REV``, ``--runs`` rounds, each tree first in every other round (a run
+right after another one was seen to be faster), one JSON line per run.
 
 The conditions (cores, load average) are printed with the figures.
 """
@@ -78,8 +79,9 @@ def run(args: list[str], cache: Path, out: Path, warm_up: bool = True,
     if tree is not None:
         env["PYTHONPATH"] = str(tree)  # the warm-up's processes inherit it
     t0 = time.perf_counter()
+    # from the tree's root: ``-c`` puts the working folder first on the path
     subprocess.run([sys.executable, "-c", CHILD, str(out), *args], env=env, check=True,
-                   stdout=subprocess.DEVNULL)
+                   stdout=subprocess.DEVNULL, cwd=tree or ROOT)
     res = json.loads(out.read_text())
     res["process_s"] = time.perf_counter() - t0
     return res
@@ -109,8 +111,9 @@ def against(rev: str, runs: int, command: str, warm_up: bool) -> None:
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q",
                         str(other), rev], check=True)
         try:
-            for k in range(runs):
-                for name, tree in (("this", ROOT), (rev, other)):
+            trees = [("this", ROOT), (rev, other)]
+            for k in range(runs):  # in turn first: a run after another can be faster
+                for name, tree in (trees if k % 2 == 0 else trees[::-1]):
                     d = tmp / f"{name}{k}"
                     args = [*command.split(), "--out", str(d / "out")]
                     if "compress" in args and "--cache" not in args:

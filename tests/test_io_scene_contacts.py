@@ -141,7 +141,12 @@ def test_sphere_drop_scene_comes_to_rest_on_the_floor(tmp_path):
     n = 13
     weight = n * 2500 * 4 / 3 * math.pi * 0.005**3 * G
     assert rows["floor_contacts"][-1] == n  # one layer on the floor
-    assert rows["floor_force_N"][-1] == pytest.approx(weight, rel=1e-6)
+    # at rest the floor and the tube (by friction, where a sphere leans on it) carry the
+    # weight; which sphere leans, or spins about the vertical (no twisting resistance),
+    # depends on the last bits of the fall, so the balance is averaged over 20 samples
+    carried = rows["floor_force_N"][-20:] + rows["tube_force_N"][-20:]
+    assert np.mean(carried) == pytest.approx(weight, rel=1e-5)
+    assert np.all(rows["floor_force_N"][-20:] > 0.99 * weight)
     assert rows["height_mm"][-1] == pytest.approx(5.0, abs=0.01)  # centres at r
     assert rows["floor_force_N"][0] == 0.0 and rows["height_mm"][0] > 50.0
     ents = _entities(tmp_path / "recording.rrd")

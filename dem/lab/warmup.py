@@ -128,7 +128,7 @@ def main(argv: list[str]) -> int:
         # the walls' bookkeeping), the pair loop's parallel variant (for when the contacts
         # grow) and the integrator
         eng = test.sim.contact_laws[0].engine()
-        eng.compile_pair_loops(test.sim, only=((), ()))  # the stages set up
+        test.sim.pipeline  # noqa: B018 - the stages set up, as a run's first step does
         eng.step(test.sim)
         eng.compile_pair_loops(test.sim, only=((1,), ()))
         test.sim.compile_integrator()

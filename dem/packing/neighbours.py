@@ -42,7 +42,8 @@ def _pairs(pos, radius, skin, order, start, dims, pa, pb):
     sp = np.empty((n, 3))
     sr = np.empty(n)
     for s in range(n):
-        sp[s] = pos[order[s]]
+        for k in range(3):
+            sp[s, k] = pos[order[s], k]
         sr[s] = radius[order[s]]
     cap = pa.size
     m = 0
@@ -53,33 +54,33 @@ def _pairs(pos, radius, skin, order, start, dims, pa, pb):
                 c = (cx * ny + cy) * nz + cz
                 if start[c] == start[c + 1]:
                     continue
-                for ox in range(-1, 2):
-                    for oy in range(-1, 2):
-                        for oz in range(-1, 2):
-                            # the cell itself and 13 of its 26 neighbours
-                            code = (ox * 3 + oy) * 3 + oz
-                            if code < 0:
-                                continue
-                            ax, ay, az = cx + ox, cy + oy, cz + oz
-                            if ax < 0 or ay < 0 or az < 0 or ax >= nx or ay >= ny or az >= nz:
-                                continue
-                            c2 = (ax * ny + ay) * nz + az
-                            for s in range(start[c], start[c + 1]):
-                                b0 = s + 1 if code == 0 else start[c2]
-                                x0 = sp[s, 0]
-                                y0 = sp[s, 1]
-                                z0 = sp[s, 2]
-                                r0 = sr[s] + skin
-                                for t in range(b0, start[c2 + 1]):
-                                    dx = x0 - sp[t, 0]
-                                    dy = y0 - sp[t, 1]
-                                    dz = z0 - sp[t, 2]
-                                    cut = r0 + sr[t]
-                                    if dx * dx + dy * dy + dz * dz < cut * cut:
-                                        if m < cap:
-                                            pa[m] = order[s]
-                                            pb[m] = order[t]
-                                        m += 1
+                # the cell itself and 13 of its 26 neighbours: offset codes
+                # (ox * 3 + oy) * 3 + oz = 0..13, in that order (one loop, where three
+                # nested ones over -1..1 were unrolled by the compiler into 27 copies of
+                # the pair loop: seconds of compiling)
+                for code in range(14):
+                    ax = cx + (code + 13) // 9 - 1
+                    ay = cy + (code + 13) // 3 % 3 - 1
+                    az = cz + (code + 13) % 3 - 1
+                    if ax < 0 or ay < 0 or az < 0 or ax >= nx or ay >= ny or az >= nz:
+                        continue
+                    c2 = (ax * ny + ay) * nz + az
+                    for s in range(start[c], start[c + 1]):
+                        b0 = s + 1 if code == 0 else start[c2]
+                        x0 = sp[s, 0]
+                        y0 = sp[s, 1]
+                        z0 = sp[s, 2]
+                        r0 = sr[s] + skin
+                        for t in range(b0, start[c2 + 1]):
+                            dx = x0 - sp[t, 0]
+                            dy = y0 - sp[t, 1]
+                            dz = z0 - sp[t, 2]
+                            cut = r0 + sr[t]
+                            if dx * dx + dy * dy + dz * dz < cut * cut:
+                                if m < cap:
+                                    pa[m] = order[s]
+                                    pb[m] = order[t]
+                                m += 1
     return m
 
 

@@ -174,16 +174,26 @@ def run_specimen(run: Run, cache: str | Path, pack: bool = True):
     ``specimens`` folder or packed into it; None where it is not there and ``pack`` is
     False."""
     from ..packing import CylinderMould
-    from .specimens import cored_cylinder, cored_stock, packed_specimen, specimen_path
+    from .specimens import cored_cylinder, packed_specimen
 
     d, h = SIZES[run.size]
     spec_cache = Path(cache) / "specimens"
-    mould = cored_stock(d, h) if run.specimen == "cored" else CylinderMould(d, h)
-    if not pack and not specimen_path(mould, spec_cache, seed=run.packing).exists():
+    if not pack and not run_specimen_file(run, cache).exists():
         return None
     if run.specimen == "cored":
         return cored_cylinder(d, h, seed=run.packing, cache=spec_cache)
-    return packed_specimen(mould, seed=run.packing, cache=spec_cache)
+    return packed_specimen(CylinderMould(d, h), seed=run.packing, cache=spec_cache)
+
+
+def run_specimen_file(run: Run, cache: str | Path) -> Path:
+    """The file in ``cache``'s ``specimens`` folder that holds ``run``'s packing (for a
+    cored specimen, the wider stock it is cut from)."""
+    from ..packing import CylinderMould
+    from .specimens import cored_stock, specimen_path
+
+    d, h = SIZES[run.size]
+    mould = cored_stock(d, h) if run.specimen == "cored" else CylinderMould(d, h)
+    return specimen_path(mould, Path(cache) / "specimens", seed=run.packing)
 
 
 def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
@@ -406,13 +416,34 @@ def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds
             fabric = []  # a partial set is not Table 4.2
     walls = {}
     if p.cored:  # the layers at the walls of the first packing, moulded and cored
-        from ..packing.wall_profile import wall_profile
-
         for kind, run in (("moulded", p.packings[0]), ("cored", p.cored[0])):
-            spec = run_specimen(run, cache, pack=False)
-            if spec is not None:
-                walls[kind] = wall_profile(spec)
+            profile = specimen_wall_profile(run, cache)
+            if profile is not None:
+                walls[kind] = profile
     return StudyResults(p, rows, code, fabric, walls=walls)
+
+
+def specimen_wall_profile(run: Run, cache: str | Path):
+    """The solid fraction against the distance from the walls
+    (:func:`dem.packing.wall_profile.wall_profile`) of ``run``'s specimen: from ``cache``'s
+    ``walls`` folder, else measured on the cached specimen and kept there (so a page can
+    be written from the run records alone); None where neither is cached."""
+    from ..packing.wall_profile import WallProfile, wall_profile
+
+    path = Path(cache) / "walls" / f"{run_specimen_file(run, cache).stem}-{run.specimen}.json"
+    if path.exists():
+        d = json.loads(path.read_text())
+        return WallProfile(np.array(d["edges_m"], float), np.array(d["lateral"], float),
+                           np.array(d["ends"], float), float(d["bulk"]), float(d["error"]),
+                           float(d["r_mean_m"]), float(d["radius_m"]))
+    spec = run_specimen(run, cache, pack=False)
+    if spec is None:
+        return None
+    prof = wall_profile(spec)
+    _write(path, {"edges_m": prof.edges.tolist(), "lateral": prof.lateral.tolist(),
+                  "ends": prof.ends.tolist(), "bulk": prof.bulk, "error": prof.error,
+                  "r_mean_m": prof.r_mean, "radius_m": prof.radius})
+    return prof
 
 
 def cached_results(size: str = "small", *, seeds: int = 1, noise_seeds: int = NOISE_SEEDS,
@@ -486,7 +517,7 @@ class StudyResults:
     fabric: list[dict] = field(default_factory=list)
     missing: list[str] = field(default_factory=list)  # studies with no cached run
     #: solid fraction against the distance from the walls (dem.packing.wall_profile) of
-    #: the first packing, "moulded" and "cored", where their specimens are cached
+    #: the first packing, "moulded" and "cored", where cached (specimen_wall_profile)
     walls: dict = field(default_factory=dict)
 
     def stale(self) -> int:

@@ -84,7 +84,7 @@ def main(args: argparse.Namespace) -> int:
         cmd = ("dem studies" + (f" --size {args.size}" if args.size != "small" else "")
                + (f" --seeds {args.seeds}" if args.seeds != 1 else "")
                + (f" --noise-seeds {args.noise_seeds}" if args.noise_seeds != NOISE_SEEDS
-                  else ""))
+                  else "") + (f" --cache {args.cache}" if args.cache else ""))
         # the page carries every study cached at this size, not only those just run
         shown = res if not only else cached_results(
             args.size, seeds=args.seeds, noise_seeds=args.noise_seeds,

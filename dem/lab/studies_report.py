@@ -284,7 +284,16 @@ def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
     return lines, summary
 
 
-def _ratio_section(res: StudyResults, fig_dir: Path, rel: str) -> list[str]:
+def _save(fig, fig_dir: Path | None, name: str) -> None:
+    """Write ``fig`` as ``fig_dir/name`` (90 dpi), or only close it where ``fig_dir`` is
+    None (a page written without its figures)."""
+    if fig_dir is None:
+        pyplot().close(fig)
+    else:
+        save_figure(fig, fig_dir / name, dpi=90)
+
+
+def _ratio_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[str]:
     """Fig 5.33: f_c / S_T against S_T / S_S, from the S_T and S_S studies' runs."""
     have = [sid for sid in ("S_T", "S_S") if sid in res.plan.by_study]
     if len(have) < 2:
@@ -312,7 +321,7 @@ def _ratio_section(res: StudyResults, fig_dir: Path, rel: str) -> list[str]:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    save_figure(fig, fig_dir / "ratio_ST_SS.png", dpi=90)
+    _save(fig, fig_dir, "ratio_ST_SS.png")
     low = [y for x, y, _ in pts if x < 1.0]
     high = [y for x, y, _ in pts if x > 1.0]
     lines = ["## 5.2 Tensile to shear strength ratio (Fig 5.33)", "",
@@ -361,7 +370,7 @@ def _choices_section(res: StudyResults) -> list[str]:
     return lines + [""]
 
 
-def _fabric_section(res: StudyResults, fig_dir: Path, rel: str) -> list[str]:
+def _fabric_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[str]:
     """Table 4.2 beside ours, and Figs 4.8-4.9."""
     if not res.fabric:
         return []
@@ -369,7 +378,8 @@ def _fabric_section(res: StudyResults, fig_dir: Path, rel: str) -> list[str]:
 
     t = table_4_2()
     names = list(t["specimens"])
-    plot_fabric(res.fabric, names, fig_dir / "fabric.png")
+    if fig_dir is not None:
+        plot_fabric(res.fabric, names, fig_dir / "fabric.png")
     d, h = SIZES[res.plan.size]
     lines = ["## 4.3 Bond fabric of three specimens (Table 4.2, Figs 4.8-4.10)", "",
              f"Our three specimens are {1e3 * d:.0f} x {1e3 * h:.0f} mm cylinders with the "
@@ -395,7 +405,7 @@ def _fabric_section(res: StudyResults, fig_dir: Path, rel: str) -> list[str]:
     return lines + [""]
 
 
-def _calibration_section(res: StudyResults, fig_dir: Path, rel: str) -> list[str]:
+def _calibration_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[str]:
     """Figs 6.1-6.2 refitted on our specimen: ``E_b = c E_c(0.4)`` through the origin and
     ``f_c = a S_T^2 + b S_T`` at each E_b, beside the thesis' Eqs 6.3-6.5."""
     from .calibration import THESIS_RELATIONS
@@ -445,7 +455,7 @@ def _calibration_section(res: StudyResults, fig_dir: Path, rel: str) -> list[str
     a2.grid(alpha=0.3)
     a2.legend(fontsize=8)
     fig.tight_layout()
-    save_figure(fig, fig_dir / "calibration.png", dpi=90)
+    _save(fig, fig_dir, "calibration.png")
     return ["## 6.2 The calibration relations refitted (Figs 6.1-6.2, Eqs 6.3-6.5)", "",
             "The thesis' calibration inputs (Tables 6.3-6.4: eta 1.1, E_p 70 GPa, mu_pp 0.5, "
             "S_C = 5 S_T, S_S = S_T, CoV_C 0), its E_b sweep at S_T = 60 MPa and its S_T "
@@ -501,14 +511,18 @@ def _summary_section(res: StudyResults, summary: ThesisStudy) -> list[str]:
     return lines + [""]
 
 
-def write_report(res: StudyResults, out: str | Path, *, command: str = "dem studies") -> Path:
-    """Write ``out/thesis-studies.md`` and ``out/studies/*.png`` (at thesis size
-    ``thesis-studies-thesis-size.md`` and ``studies-thesis-size/``); return the page."""
+def write_report(res: StudyResults, out: str | Path, *, command: str = "dem studies",
+                 figures: bool = True) -> Path:
+    """Write ``out/thesis-studies.md`` and, with ``figures``, ``out/studies/*.png`` (at
+    thesis size ``thesis-studies-thesis-size.md`` and ``studies-thesis-size/``); return
+    the page."""
     out = Path(out)
     suffix = "" if res.plan.size == "small" else f"-{res.plan.size}-size"
     rel = f"studies{suffix}"  # the small specimen's page is the default one
-    fig_dir = out / rel
-    fig_dir.mkdir(parents=True, exist_ok=True)
+    fig_dir = out / rel if figures else None
+    out.mkdir(parents=True, exist_ok=True)
+    if fig_dir is not None:
+        fig_dir.mkdir(parents=True, exist_ok=True)
     size = res.plan.size
     d, h = SIZES[size]
     ref = thesis_reference()
@@ -520,7 +534,8 @@ def write_report(res: StudyResults, out: str | Path, *, command: str = "dem stud
         view = StudyView(res, s)
         if view.k_ref is None:
             continue
-        plot_study(view, fig_dir / f"{s.id}.png")
+        if fig_dir is not None:
+            plot_study(view, fig_dir / f"{s.id}.png")
         lines, summ = _study_section(view, f"{rel}/{s.id}.png")
         body += lines
         summaries.append(summ)

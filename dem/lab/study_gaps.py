@@ -40,7 +40,7 @@ def _pair(res: StudyResults, run_a, run_b, key: str) -> float:
     return a[key] / b[key] - 1.0
 
 
-def gaps_section(res: StudyResults, fig_dir: Path, rel: str, note: Note | None = None
+def gaps_section(res: StudyResults, fig_dir: Path | None, rel: str, note: Note | None = None
                  ) -> list[str]:
     """The reference case against the thesis: each candidate cause of the gap, measured;
     ``note`` (the page's committed reading of it) closes the section."""
@@ -121,9 +121,10 @@ def gaps_section(res: StudyResults, fig_dir: Path, rel: str, note: Note | None =
     lines += [f"| {a} | {b} | {c} | {d} | {e} |" for a, b, c, d, e in rows]
     if res.walls:
         d, h = SIZES[size]
-        wall_layer.plot_wall_profiles(res.walls, fig_dir / "wall_profile.png",
-                                      f"Packing 1, {1e3 * d:.0f} x {1e3 * h:.0f} mm: the "
-                                      "layers at the walls")
+        if fig_dir is not None:
+            wall_layer.plot_wall_profiles(res.walls, fig_dir / "wall_profile.png",
+                                          f"Packing 1, {1e3 * d:.0f} x {1e3 * h:.0f} mm: "
+                                          "the layers at the walls")
         lines += ["", f"![solid fraction against the distance from the wall]({rel}/"
                   "wall_profile.png)"]
     lines += _accounted(packs, bpp_share, res)

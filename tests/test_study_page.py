@@ -18,7 +18,8 @@ ROOT = Path(__file__).resolve().parents[1]
 RECORDS = ROOT / "docs" / "studies" / "records"
 PAGE = ROOT / "docs" / "thesis-studies.md"
 COMMAND = "dem studies --cache docs/studies/records --out docs"
-DATE = re.compile(r"page written \d{4}-\d{2}-\d{2}")
+# the date and the machine (an architecture name) of the writing, not of the runs
+DATE = re.compile(r"page written \d{4}-\d{2}-\d{2}|machine: [\w-]+")
 
 
 def _present_source(page: str) -> str:
@@ -49,8 +50,8 @@ def test_every_study_and_run_has_its_record():
 def test_the_committed_page_is_written_again_from_its_records(written):
     committed, page = written
     assert f"Regenerate with `{COMMAND}`" in committed
-    want = DATE.sub("page written DATE", committed).splitlines()
-    got = DATE.sub("page written DATE", page).splitlines()
+    want = DATE.sub("-", committed).splitlines()
+    got = DATE.sub("-", page).splitlines()
     assert len(got) == len(want)
     for k, (a, b) in enumerate(zip(want, got)):
         assert a == b, f"line {k + 1} differs:\ncommitted: {a[:300]}\nrecords:   {b[:300]}"

@@ -4,6 +4,8 @@
   dem studies --only S_T,S_S          two studies
   dem studies --size thesis           E_b, S_T, S_S, eta, lam and CoV at thesis size (hours)
   dem studies --list                  the studies, with the thesis' figures and tables
+  dem studies --cache docs/studies/records --out docs
+                                      the committed page again, from its committed records
 
 Each run (one compression test) is cached in --cache as soon as it finishes, keyed by its
 inputs and stamped with the model's source code: an interrupted study resumes, and a
@@ -39,7 +41,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "committed page)")
     p.add_argument("--cache", default=None, metavar="DIR",
                    help="folder of cached runs and specimens (default: $DEM_STUDIES_CACHE, "
-                        "else runs/studies/cache)")
+                        "else runs/studies/cache; docs/studies/records holds the records "
+                        "of the committed page)")
     p.add_argument("--processes", type=int, default=None, metavar="N",
                    help="local worker processes (default: the CPU count)")
     p.add_argument("--scheduler", default=None, metavar="ADDRESS",

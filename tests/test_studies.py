@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import shutil
 
 import numpy as np
 import pytest
@@ -218,6 +219,33 @@ def test_cored_runs_measure_the_wall_layer_on_the_page(tmp_path, monkeypatch):
     assert f"gauge's axial strain {nu[0]:.3f} against {nu[1]:.3f}" in row
     assert (tmp_path / "out" / "studies-tiny-size" / "wall_profile.png").stat().st_size
     assert "Cut from the bulk of a wider packing" in text
+
+    # the profiles are kept beside the runs, so a page needs no specimen; a cache that
+    # cannot be written still gives the profile, measured afresh
+    walls = tmp_path / "c" / "walls"
+    assert len(list(walls.glob("*.json"))) == 2
+    for f in walls.glob("*.json"):
+        f.unlink()
+
+    def unwritable(path, row):
+        raise OSError(28, "No space left on device")
+
+    with monkeypatch.context() as m:
+        m.setattr(studies, "_write", unwritable)
+        measured = studies.specimen_wall_profile(res.plan.cored[0], tmp_path / "c")
+    assert not list(walls.glob("*.json"))
+    assert np.array_equal(measured.lateral, res.walls["cored"].lateral)
+    again = studies.run_studies(["choices"], "tiny", noise_seeds=2, cache=tmp_path / "c",
+                                report_only=True, log=None)  # measures and keeps them
+    shutil.rmtree(tmp_path / "c" / "specimens")
+    kept = studies.run_studies(["choices"], "tiny", noise_seeds=2, cache=tmp_path / "c",
+                               report_only=True, log=None)
+    for kind, p in res.walls.items():
+        for q in (again.walls[kind], kept.walls[kind]):
+            assert all(np.array_equal(getattr(p, k), getattr(q, k))
+                       for k in ("edges", "lateral", "ends"))
+            assert (q.bulk, q.error, q.r_mean, q.radius) == (p.bulk, p.error, p.r_mean,
+                                                             p.radius)
 
 
 def test_cli_names_the_bad_input_without_a_traceback(capsys, tmp_path):

@@ -440,9 +440,12 @@ def specimen_wall_profile(run: Run, cache: str | Path):
     if spec is None:
         return None
     prof = wall_profile(spec)
-    _write(path, {"edges_m": prof.edges.tolist(), "lateral": prof.lateral.tolist(),
-                  "ends": prof.ends.tolist(), "bulk": prof.bulk, "error": prof.error,
-                  "r_mean_m": prof.r_mean, "radius_m": prof.radius})
+    try:
+        _write(path, {"edges_m": prof.edges.tolist(), "lateral": prof.lateral.tolist(),
+                      "ends": prof.ends.tolist(), "bulk": prof.bulk, "error": prof.error,
+                      "r_mean_m": prof.r_mean, "radius_m": prof.radius})
+    except OSError:  # a cache that cannot be written (read-only, full): measured each time
+        pass
     return prof
 
 

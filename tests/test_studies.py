@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import platform
 import shutil
 
 import numpy as np
@@ -219,6 +220,7 @@ def test_cored_runs_measure_the_wall_layer_on_the_page(tmp_path, monkeypatch):
     assert f"gauge's axial strain {nu[0]:.3f} against {nu[1]:.3f}" in row
     assert (tmp_path / "out" / "studies-tiny-size" / "wall_profile.png").stat().st_size
     assert "Cut from the bulk of a wider packing" in text
+    assert f"(machine: {platform.machine()}, numba on one thread per run)" in text
 
     # the profiles are kept beside the runs, so a page needs no specimen; a cache that
     # cannot be written still gives the profile, measured afresh

@@ -18,8 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 RECORDS = ROOT / "docs" / "studies" / "records"
 PAGE = ROOT / "docs" / "thesis-studies.md"
 COMMAND = "dem studies --cache docs/studies/records --out docs"
-# the date and the machine (an architecture name) of the writing, not of the runs
-DATE = re.compile(r"page written \d{4}-\d{2}-\d{2}|machine: [\w-]+")
+DATE = re.compile(r"page written \d{4}-\d{2}-\d{2}")  # of the writing, not of the runs
 
 
 def _present_source(page: str) -> str:

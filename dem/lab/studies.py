@@ -21,10 +21,12 @@ import hashlib
 import json
 import math
 import os
+import platform
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -32,6 +34,9 @@ from ..errors import InputError, InstabilityError
 from .parameters import BondedMaterial
 from .stopping import StopCriteria
 from .thesis_data import ThesisStudy, thesis_studies
+
+if TYPE_CHECKING:
+    from ..packing.wall_profile import WallProfile
 
 #: specimen sizes: name -> (diameter, height) in m
 SIZES = {"small": (0.05, 0.10), "thesis": (0.10, 0.20)}
@@ -222,7 +227,8 @@ def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
         res = test.run(STOP)
     except InstabilityError as exc:  # a result of the study (the thesis' 1e-6 s run too)
         row = {"size": size, "seed": int(seed), "packing": run.packing,
-               "specimen": run.specimen, "changes": dict(run.changes), "code": code,
+               "specimen": run.specimen, "machine": platform.machine(),
+               "changes": dict(run.changes), "code": code,
                "unstable": str(exc).splitlines()[0], "dt_critical_s": float(crit),
                "dt_s": float(test.sim.dt), "steps": int(test.sim.step_count),
                "wall_s": time.perf_counter() - t0}
@@ -238,7 +244,8 @@ def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
     e04_gauge, _, _ = crossing(s["gauge_strain"], s["stress"], 0.4 * res.bulk.f_c) \
         if np.all(np.isfinite(s["gauge_strain"])) else (float("nan"), 0, 0.0)
     row = {"size": size, "seed": int(seed), "packing": run.packing,
-           "specimen": run.specimen, "porosity": float(specimen.report.porosity),
+           "specimen": run.specimen, "machine": platform.machine(),
+           "porosity": float(specimen.report.porosity),
            "changes": dict(run.changes), "code": code, **res.bulk.table_row(),
            "E_c(0.4) gauge (GPa)": 0.4 * res.bulk.f_c / e04_gauge / 1e9
            if e04_gauge > 0 else float("nan"),
@@ -423,7 +430,7 @@ def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds
     return StudyResults(p, rows, code, fabric, walls=walls)
 
 
-def specimen_wall_profile(run: Run, cache: str | Path):
+def specimen_wall_profile(run: Run, cache: str | Path) -> WallProfile | None:
     """The solid fraction against the distance from the walls
     (:func:`dem.packing.wall_profile.wall_profile`) of ``run``'s specimen: from ``cache``'s
     ``walls`` folder, else measured on the cached specimen and kept there (so a page can

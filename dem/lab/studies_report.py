@@ -9,7 +9,6 @@ the thesis makes on a trend whether ours agrees in direction and shape.
 
 from __future__ import annotations
 
-import platform
 import time
 from pathlib import Path
 
@@ -555,7 +554,7 @@ def write_report(res: StudyResults, out: str | Path, *, command: str = "dem stud
             "model source changed run again. Runs: "
             f"{len(res.rows)} compression tests of a {1e3 * d:.0f} x {1e3 * h:.0f} mm "
             f"cylinder, {sum(walls) / 60:.1f} min of single-thread run time in all "
-            f"(machine: {platform.machine()}, numba on one thread per run); page written "
+            f"({_machines(res)}, numba on one thread per run); page written "
             f"{time.strftime('%Y-%m-%d')}. {_sources(res)}", "",
             "Every value is normalised by the run at the thesis' reference parameter value "
             "(ours by ours, the thesis' by its own), so a smaller specimen and a different "
@@ -597,6 +596,17 @@ def write_report(res: StudyResults, out: str | Path, *, command: str = "dem stud
     page = out / f"thesis-studies{suffix}.md"
     page.write_text("\n".join(head + body) + "\n")
     return page
+
+
+def _machines(res: StudyResults) -> str:
+    """The machines the runs were made on, as their records name them."""
+    from collections import Counter
+
+    counts = Counter(r.get("machine", "not recorded") for r in res.rows.values())
+    if list(counts) == ["not recorded"]:
+        return "machine not recorded in the runs' records"
+    return "machine: " + ", ".join(f"{m} ({n} runs)" if len(counts) > 1 else m
+                                   for m, n in counts.most_common())
 
 
 def _sources(res: StudyResults) -> str:

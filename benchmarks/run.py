@@ -772,11 +772,16 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(HERE), help="folder for results.json and .md")
     a = ap.parse_args(argv)
     chosen = [s for s in a.only.split(",") if s] or list(SECTIONS)
+    unknown = [s for s in chosen if s not in SECTIONS]
+    if unknown:  # before any section runs
+        ap.error(f"--only: unknown section {', '.join(map(repr, unknown))}; the sections "
+                 f"are {', '.join(SECTIONS)}")
     res = {"machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
                       f"numba {numba.__version__}, numpy {np.__version__}, "
                       f"{numba.config.NUMBA_NUM_THREADS} numba threads",
            "sections": {}}
     out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)  # a bad folder fails here, not after a section
     path = out / "results.json"
     if path.exists():  # keep sections not rerun
         try:
@@ -790,10 +795,18 @@ def main(argv=None) -> int:
         res["sections"][name] = {"result": r, "load_before": lb, "load_after": load(),
                                  "seconds": time.perf_counter() - t, "quick": a.quick}
         print(json.dumps(r, default=str)[:1500], flush=True)
-        path.write_text(json.dumps(res, indent=1, default=str))
-        (out / "results.md").write_text(markdown(res))
+        _write_aside(path, json.dumps(res, indent=1, default=str))
+        _write_aside(out / "results.md", markdown(res))
         write_figures(res, out)
     return 0
+
+
+def _write_aside(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a file beside it and a rename, so an interrupted
+    write leaves the results before it whole."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
 
 
 if __name__ == "__main__":

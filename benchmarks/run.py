@@ -48,6 +48,7 @@ from benchmarks.figures import write_figures
 from benchmarks.large import bench_large
 from benchmarks.packing import bench_packing
 from benchmarks.scenes import RADIUS, bonded_specimen, fcc_cylinder
+from dem.io.files import write_text_atomic
 
 HERE = Path(__file__).parent
 
@@ -795,18 +796,10 @@ def main(argv=None) -> int:
         res["sections"][name] = {"result": r, "load_before": lb, "load_after": load(),
                                  "seconds": time.perf_counter() - t, "quick": a.quick}
         print(json.dumps(r, default=str)[:1500], flush=True)
-        _write_aside(path, json.dumps(res, indent=1, default=str))
-        _write_aside(out / "results.md", markdown(res))
+        write_text_atomic(path, json.dumps(res, indent=1, default=str))
+        write_text_atomic(out / "results.md", markdown(res))
         write_figures(res, out)
     return 0
-
-
-def _write_aside(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a file beside it and a rename, so an interrupted
-    write leaves the results before it whole."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 if __name__ == "__main__":

@@ -11,13 +11,13 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 
 from ..bonding import bond_pairs
 from ..io.figures import pyplot, save_figure
+from ..io.files import write_text_atomic
 from .diagnostics import THESIS_BONDS_PER_PARTICLE, bonds_per_particle
 
 #: contact radius multipliers the bonds are counted at
@@ -66,10 +66,7 @@ def fabric_case(diameter: float, height: float, r_min: float, r_max: float, seed
            "r_av_mm": 1e3 * float(np.mean(pk.radii)),
            "porosity": float(pk.report.porosity), "bonds_per_particle": per_eta,
            "histogram_eta_1.2": hist}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(row))
-    os.replace(tmp, path)
+    write_text_atomic(path, json.dumps(row))
     return row
 
 

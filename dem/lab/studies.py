@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError, InstabilityError
+from ..io.files import write_text_atomic
 from .parameters import BondedMaterial
 from .stopping import StopCriteria
 from .thesis_data import ThesisStudy, thesis_studies
@@ -266,10 +267,8 @@ def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
 
 
 def _write(path: Path, row: dict) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(row, default=float))
-    os.replace(tmp, path)  # atomic: an interrupted study keeps every finished run
+    # atomic: an interrupted study keeps every finished run
+    write_text_atomic(path, json.dumps(row, default=float))
 
 
 # ---------------------------------------------------------------------- planning
@@ -439,18 +438,13 @@ def specimen_wall_profile(run: Run, cache: str | Path) -> WallProfile | None:
 
     path = Path(cache) / "walls" / f"{run_specimen_file(run, cache).stem}-{run.specimen}.json"
     if path.exists():
-        d = json.loads(path.read_text())
-        return WallProfile(np.array(d["edges_m"], float), np.array(d["lateral"], float),
-                           np.array(d["ends"], float), float(d["bulk"]), float(d["error"]),
-                           float(d["r_mean_m"]), float(d["radius_m"]))
+        return WallProfile.from_dict(json.loads(path.read_text()))
     spec = run_specimen(run, cache, pack=False)
     if spec is None:
         return None
     prof = wall_profile(spec)
     try:
-        _write(path, {"edges_m": prof.edges.tolist(), "lateral": prof.lateral.tolist(),
-                      "ends": prof.ends.tolist(), "bulk": prof.bulk, "error": prof.error,
-                      "r_mean_m": prof.r_mean, "radius_m": prof.radius})
+        _write(path, prof.to_dict())
     except OSError:  # a cache that cannot be written (read-only, full): measured each time
         pass
     return prof

@@ -59,9 +59,10 @@ def _pairs(pos, radius, skin, order, start, dims, pa, pb):
                 # nested ones over -1..1 were unrolled by the compiler into 27 copies of
                 # the pair loop: seconds of compiling)
                 for code in range(14):
-                    ax = cx + (code + 13) // 9 - 1
-                    ay = cy + (code + 13) // 3 % 3 - 1
-                    az = cz + (code + 13) % 3 - 1
+                    k = code + 13  # (ox + 1) * 9 + (oy + 1) * 3 + (oz + 1)
+                    ax = cx + k // 9 - 1
+                    ay = cy + k // 3 % 3 - 1
+                    az = cz + k % 3 - 1
                     if ax < 0 or ay < 0 or az < 0 or ax >= nx or ay >= ny or az >= nz:
                         continue
                     c2 = (ax * ny + ay) * nz + az

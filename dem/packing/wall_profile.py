@@ -33,6 +33,19 @@ class WallProfile:
     r_mean: float  # the packing's mean particle radius (m)
     radius: float  # the cylinder's radius (m)
 
+    def to_dict(self) -> dict:
+        """The profile as JSON-ready numbers; :meth:`from_dict` reads it back exactly."""
+        return {"edges_m": self.edges.tolist(), "lateral": self.lateral.tolist(),
+                "ends": self.ends.tolist(), "bulk": self.bulk, "error": self.error,
+                "r_mean_m": self.r_mean, "radius_m": self.radius}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> WallProfile:
+        """The profile :meth:`to_dict` wrote."""
+        return cls(np.array(d["edges_m"], float), np.array(d["lateral"], float),
+                   np.array(d["ends"], float), float(d["bulk"]), float(d["error"]),
+                   float(d["r_mean_m"]), float(d["radius_m"]))
+
     @property
     def distance(self) -> np.ndarray:
         """Bin centres (m)."""

@@ -12,7 +12,7 @@ import pytest
 from dem.errors import InputError
 from dem.lab import studies
 from dem.lab.parameters import BondedMaterial
-from dem.lab.study_trends import agrees, shape
+from dem.lab.study_trends import agrees, change_over, shape
 from dem.lab.thesis_data import ThesisStudy, thesis_reference, thesis_studies
 
 
@@ -25,6 +25,10 @@ def test_thesis_data_reads_and_matches_the_thesis_tables():
     assert nu.thesis_column("f_c") == (30.2, 30.5, 31.2, 31.9, 32.5, 33.6)
     assert nu.thesis_column("E_c")[2] == 28.4
     assert all_["E_b"].thesis_column("broken_at_peak")[3] == 16848
+    # Fig 5.5's 7 % is stated between 35 and 80 GPa only, Fig 5.3's relation as linear
+    (part,) = [c for c in all_["E_b"].claims if c.figure == "5.5" and c.change is not None]
+    assert part.over == (35.0, 80.0) and part.change == pytest.approx(1 / 1.07 - 1, abs=5e-4)
+    assert [c.direction for c in all_["E_b"].claims if c.figure == "5.3"][0] == "linear"
     ref = thesis_reference()
     assert ref["f_c"] == pytest.approx(30.95) and ref["E_c"] == pytest.approx(28.46)
     for s in all_.values():
@@ -60,6 +64,18 @@ def test_trend_shapes_against_the_scatter():
     small = shape(x, [1.0, 1.01, 1.02, 1.03, 1.04], 1.0, cov=0.001)
     assert small["direction"] == "increasing" and agrees("none", small)
     assert not agrees("none", shape(x, [1.0, 1.02, 1.04, 1.06, 1.08], 1.0, cov=0.001))
+    # a large spread with no direction (a peak, a scatter) is an influence, not none
+    assert not agrees("none", pk)
+    scatter = shape(x, [1.0, 1.12, 0.95, 1.1, 1.01], 1.0, cov=0.01)
+    assert scatter["direction"] == "none" and not agrees("none", scatter)
+    # "linear": a direction, and a straight line explaining 99 % of the variance
+    assert lin["r2"] == pytest.approx(1.0) and agrees("linear", lin)
+    assert sat["r2"] < 0.99 and not agrees("linear", sat)
+    assert not agrees("linear", flat)
+    # a change stated over part of the range, read between those values
+    assert change_over(x, [1.0, 2.0, 4.0, 5.0, 6.0], (2.0, 4.0)) == pytest.approx(1.5)
+    assert change_over(x, [1.0, 2.0, 4.0, 5.0, 6.0], (5.0, 1.0)) == pytest.approx(-5 / 6)
+    assert np.isnan(change_over(x, [1.0, 2.0, 4.0, 5.0, 6.0], (2.5, 4.0)))
 
 
 def test_plan_shares_the_reference_and_leaves_out_the_expensive_values():

@@ -1,14 +1,16 @@
-"""The committed studies page is what its committed run records give: written again from
-``docs/studies/records`` (runs, fabric specimens, wall profiles), every line of
-``docs/thesis-studies.md`` comes back, so no number on the page can drift from the runs
-behind it, and a fresh clone regenerates the page (and its figures) without running a
-study."""
+"""The committed studies pages are what their committed run records give: written again
+from ``docs/studies/records`` (runs, fabric specimens, wall profiles), every line of
+``docs/thesis-studies.md`` (the 50 x 100 mm specimen) and of
+``docs/thesis-studies-thesis-size.md`` comes back, so no number on a page can drift from
+the runs behind it, and a fresh clone regenerates the pages (and their figures) without
+running a study."""
 
 from __future__ import annotations
 
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from dem.lab.studies import cached_results
@@ -16,8 +18,12 @@ from dem.lab.studies_report import write_report
 
 ROOT = Path(__file__).resolve().parents[1]
 RECORDS = ROOT / "docs" / "studies" / "records"
-PAGE = ROOT / "docs" / "thesis-studies.md"
-COMMAND = "dem studies --cache docs/studies/records --out docs"
+#: each size's page, the command its header names and the reference runs it was made with
+PAGES = {"small": (ROOT / "docs" / "thesis-studies.md",
+                   "dem studies --cache docs/studies/records --out docs", {}),
+         "thesis": (ROOT / "docs" / "thesis-studies-thesis-size.md",
+                    "dem studies --size thesis --noise-seeds 2 --cache docs/studies/records "
+                    "--out docs", {"noise_seeds": 2})}
 DATE = re.compile(r"page written \d{4}-\d{2}-\d{2}")  # of the writing, not of the runs
 
 
@@ -28,27 +34,30 @@ def _present_source(page: str) -> str:
     return found.group(1)
 
 
-@pytest.fixture(scope="module")
-def written(tmp_path_factory) -> tuple[str, str]:
-    committed = PAGE.read_text()
-    res = cached_results("small", cache=RECORDS)
+@pytest.fixture(scope="module", params=sorted(PAGES))
+def written(request, tmp_path_factory) -> tuple[str, str, str]:
+    size = request.param
+    path, command, kw = PAGES[size]
+    committed = path.read_text()
+    res = cached_results(size, cache=RECORDS, **kw)
     res.code = _present_source(committed)  # as when the page was written
     out = tmp_path_factory.mktemp("page")
-    page = write_report(res, out, command=COMMAND, figures=False).read_text()
-    assert not (out / "studies").exists()  # no figures asked for, none written
-    return committed, page
+    page = write_report(res, out, command=command, figures=False).read_text()
+    assert not any(out.glob("studies*"))  # no figures asked for, none written
+    return size, committed, page
 
 
-def test_every_study_and_run_has_its_record():
-    res = cached_results("small", cache=RECORDS)
+@pytest.mark.parametrize("size", sorted(PAGES))
+def test_every_study_and_run_has_its_record(size):
+    res = cached_results(size, cache=RECORDS, **PAGES[size][2])
     assert res.missing == []
     assert len(res.rows) == len(res.plan.runs)
     assert len(res.fabric) == 3 and set(res.walls) == {"moulded", "cored"}
 
 
 def test_the_committed_page_is_written_again_from_its_records(written):
-    committed, page = written
-    assert f"Regenerate with `{COMMAND}`" in committed
+    size, committed, page = written
+    assert f"Regenerate with `{PAGES[size][1]}`" in committed
     want = DATE.sub("-", committed).splitlines()
     got = DATE.sub("-", page).splitlines()
     assert len(got) == len(want)
@@ -60,12 +69,50 @@ def test_a_changed_record_changes_the_page(written, tmp_path):
     """The comparison can fail: one run's f_c moved by 1 % shows on the page."""
     import shutil
 
-    committed, _ = written
+    size, committed, _ = written
     cache = tmp_path / "records"
     shutil.copytree(RECORDS, cache, ignore=shutil.ignore_patterns("specimens"))
-    res = cached_results("small", cache=cache)
+    res = cached_results(size, cache=cache, **PAGES[size][2])
     ref = next(r for r in res.plan.runs if not r.changes and r.seed == 0 and r.packing == 1)
     res.rows[ref]["f_c (MPa)"] *= 1.01
     res.code = _present_source(committed)
-    page = write_report(res, tmp_path / "out", command=COMMAND, figures=False).read_text()
+    page = write_report(res, tmp_path / "out", command=PAGES[size][1],
+                        figures=False).read_text()
     assert DATE.sub("", page) != DATE.sub("", committed)
+
+
+def _row(page: str, start: str) -> list[str]:
+    line = next(x for x in page.splitlines() if x.startswith(f"| {start}"))
+    return [c.strip() for c in line.strip("|").split("|")]
+
+
+def test_the_reference_section_reads_as_the_thesis_built_its_checks():
+    """Table 4.7, Fig 4.15's constructions and Fig 4.10 on the small page, against the
+    closed forms they come from: E_cm = 22 (f_c/10)^(1/3) GPa (the thesis'), 22
+    (f_c/10)^0.3 (EN 1992-1-1), the thesis' run 3 at -10.8 % (28.47 against 31.92 GPa)."""
+    from dem.lab.studies import make_run
+
+    page = PAGES["small"][0].read_text()
+    res = cached_results("small", cache=RECORDS)
+    ref = res.rows[make_run("small", 0, {})]
+    fc, ec = ref["f_c (MPa)"], ref["E_c(0.4) (GPa)"]
+    assert float(_row(page, "f_c (MPa)")[1]) == pytest.approx(fc, abs=0.006)
+    assert _row(page, "f_c (MPa)")[4:6] == ["10-70", "yes"]
+    thesis = _row(page, "the thesis' (Fig 4.15)")
+    e_cm = 22.0 * (fc / 10.0) ** (1.0 / 3.0)
+    assert float(thesis[1]) == pytest.approx(e_cm, abs=0.006)
+    assert float(thesis[3].rstrip(" %")) == pytest.approx(100 * (ec / e_cm - 1), abs=0.06)
+    assert thesis[4:] == ["31.92", "1.28", "-10.8 %"]
+    code = _row(page, "EN 1992-1-1 (3.14)")
+    assert float(code[1]) == pytest.approx(22.0 * (fc / 10.0) ** 0.3, abs=0.006)
+    assert _row(page, "from the DEM's own E_c(0.4)")[3] == "+0.0 %"
+    # Fig 4.10: the reference specimen's distribution, from its histogram at eta 1.2
+    hist = np.asarray(res.fabric[0]["histogram_eta_1.2"])
+    counts = np.repeat(np.arange(hist.size), hist)
+    lines = page.splitlines()
+    head = next(k for k, x in enumerate(lines) if x.startswith("| specimen | mode |"))
+    row = [c.strip() for c in lines[head + 2].strip("|").split("|")]
+    assert row[0] == "Reference specimen"
+    assert int(row[1]) == int(np.argmax(hist))
+    assert float(row[2]) == pytest.approx(counts.std(), abs=0.006)
+    assert float(row[3].rstrip(" %")) == pytest.approx(100 * np.mean(counts <= 3), abs=0.06)

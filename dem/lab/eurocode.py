@@ -262,13 +262,14 @@ def plot_eurocode_comparison(strain, stress, path: str | Path, *, label: str = "
 
 
 def plot_stiffness_strength(points: Sequence[tuple[float, float]], path: str | Path, *,
-                            labels: Sequence[str] | None = None, thesis: bool = True,
+                            labels: Sequence[str] | None = None,
+                            notes: Sequence[str] | None = None, thesis: bool = True,
                             title: str = "Bulk stiffness against strength (thesis Figure "
                                          "5.47)") -> Path:
     """E_c(0.4) against f_c: DEM ``points`` (``(f_c, E_c)`` in Pa) beside EC2 as the thesis
     wrote it (equation 5.2, cube root), EN 1992-1-1's ``22 (f_c/10)^0.3`` and ACI 318's
     ``4.7 sqrt(f_c)`` GPa; with ``thesis`` also the thesis' own reference and lambda-study
-    points (Tables 4.6 and 5.10)."""
+    points (Tables 4.6 and 5.10); ``notes``, a short text beside each point."""
     pts = np.asarray(points, float).reshape(-1, 2)
     if pts.shape[0] == 0 or not np.all(np.isfinite(pts)) or np.any(pts <= 0):
         raise InputError("points must be one or more positive, finite (f_c, E_c) pairs (Pa)")
@@ -291,6 +292,9 @@ def plot_stiffness_strength(points: Sequence[tuple[float, float]], path: str | P
         lab = labels[m] if labels else (f"DEM, ours ({len(pts)} run{'s' * (len(pts) > 1)})"
                                         if m == 0 else None)
         ax.plot(fc / 1e6, E / 1e9, "o", color="C0", label=lab)
+        if notes:
+            ax.annotate(notes[m], (fc / 1e6, E / 1e9), xytext=(5, -11),
+                        textcoords="offset points", fontsize=7, color="C0")
     ax.set_xlim(0.0, top)
     ax.set_ylim(0.0, None)
     ax.set_xlabel("f_c (MPa)")

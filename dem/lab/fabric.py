@@ -70,12 +70,20 @@ def fabric_case(diameter: float, height: float, r_min: float, r_max: float, seed
     return row
 
 
+def distribution(row: dict) -> np.ndarray:
+    """The share of a specimen's particles with 0, 1, 2, ... bonds at eta 1.2 (Fig 4.10),
+    from its cached statistics."""
+    hist = np.asarray(row["histogram_eta_1.2"], float)
+    return hist / hist.sum()
+
+
 def plot_fabric(rows: list[dict], names: list[str], path: str | Path) -> Path:
-    """Fig 4.8 (bonds per particle against mean radius at eta 1.2) and Fig 4.9 (against
-    eta, one line per specimen), with the thesis' reference specimen's 9.58 at 1.2."""
+    """Fig 4.8 (bonds per particle against mean radius at eta 1.2), Fig 4.9 (against
+    eta, one line per specimen), with the thesis' reference specimen's 9.58 at 1.2, and
+    Fig 4.10 (the distribution of bonds per particle at eta 1.2)."""
     plt = pyplot()
 
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4.2))
     order = np.argsort([row["r_av_mm"] for row in rows])
     r = [rows[k]["r_av_mm"] for k in order]
     n12 = [rows[k]["bonds_per_particle"]["1.2"] for k in order]
@@ -99,5 +107,17 @@ def plot_fabric(rows: list[dict], names: list[str], path: str | Path) -> Path:
     b.set_title("Fig 4.9: bonds per particle against eta")
     b.grid(alpha=0.3)
     b.legend(fontsize=8, loc="upper left")
+    for row, name in zip(rows, names):
+        share = distribution(row)
+        c.plot(np.arange(share.size), 100 * share, "o-", ms=3,
+               label=f"{name} (mean {row['bonds_per_particle']['1.2']:.2f})")
+    c.axvline(THESIS_BONDS_PER_PARTICLE, color="C3", ls="--", lw=1,
+              label=f"thesis reference specimen's mean ({THESIS_BONDS_PER_PARTICLE})")
+    c.set_ylim(0, 1.55 * c.get_ylim()[1])  # room for the legend above the curves
+    c.set_xlabel("bonds of a particle at eta = 1.2")
+    c.set_ylabel("share of the particles (%)")
+    c.set_title("Fig 4.10: distribution of bonds per particle")
+    c.grid(alpha=0.3)
+    c.legend(fontsize=8, loc="upper right")
     fig.tight_layout()
     return save_figure(fig, path, dpi=90)

@@ -46,7 +46,7 @@ THESIS_SIZE = ("E_b", "S_T", "S_S", "eta", "lam", "cov")
 #: how far each run goes: past the peak to 0.8 f_c (enough for f_c, eps_c, E_c, nu)
 STOP = StopCriteria(post_peak=0.8, max_strain=0.03)
 #: reference runs (specimen seed k + 1, strength seed k) that measure the scatter
-NOISE_SEEDS = 3
+NOISE_SEEDS = 5
 #: values left out unless asked for (``all_values=True``): study id -> values, and why
 EXPENSIVE = {"strain_rate": ((0.01,), "0.01 /s needs 100 times the reference's steps "
                              "(about 2.8 million on the small specimen)")}

@@ -22,7 +22,7 @@ import sys
 import time
 
 #: dem.lab.studies.NOISE_SEEDS (not imported here: the parser is built on every dem command)
-NOISE_SEEDS = 3
+NOISE_SEEDS = 5
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -18,10 +18,11 @@ from ..io.figures import pyplot, save_figure
 from .diagnostics import THESIS_BONDS_PER_PARTICLE as THESIS_BPP
 from .report_format import fmt as _fmt
 from .report_format import pct as _pct
-from .studies import SIZES, StudyResults
+from .studies import EXPENSIVE, SIZES, StudyResults
 from .study_gaps import gaps_section
 from .study_notes import reading, study_notes
-from .study_trends import agrees, band, shape
+from .study_reference import reference_section
+from .study_trends import LINEAR_R2, NO_INFLUENCE, agrees, band, change_over, shape
 from .thesis_data import ThesisStudy, thesis_reference, thesis_studies
 
 #: metric of a run row and of a thesis table column, with label and unit
@@ -179,9 +180,15 @@ def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
     lines = [f"## {s.section} {s.title} (`{s.id}`)", ""]
     refs = [f"Figs {', '.join(s.figures)}" if s.figures else "",
             f"Tables {', '.join(s.tables)}" if s.tables else ""]
+    run = [float(x) for x in view.xs]
+    left = [v for v in s.values if not np.any(np.isclose(run, v))]
+    why = EXPENSIVE.get(s.parameter, ((), ""))[1] if left else ""
     lines.append(f"Thesis: {'; '.join(r for r in refs if r)}. Values run: "
-                 f"{', '.join(f'{v:g}' for v in s.values)}{unit}, reference "
-                 f"{_fmt(s.reference_value)}." + (f" {s.values_note}" if s.values_note else ""))
+                 f"{', '.join(f'{v:g}' for v in run)}{unit}, reference "
+                 f"{_fmt(s.reference_value)}"
+                 + (f"; the thesis' {', '.join(f'{v:g}' for v in left)} not run"
+                    + (f" ({why}; `--all-values` runs it)" if why else "") if left else "")
+                 + "." + (f" {s.values_note}" if s.values_note else ""))
     lines += ["", f"![{s.title}]({fig_rel})", ""]
     if s.figure_titles:
         lines.append("The thesis' figures: " + "; ".join(
@@ -255,18 +262,31 @@ def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
                 flags = [f for f in ("saturating", "peak", "nonlinear") if tr.get(f)]
                 if flags:
                     ours += "; " + ", ".join(flags)
+                if ok and c.direction == "none" and tr["direction"] != "none":
+                    ours += (f" (within the {100 * max(NO_INFLUENCE, tr['band']):.0f} % "
+                             "the thesis calls no significant influence)")
+                if c.direction == "linear":
+                    ours += f"; a straight line explains R^2 = {tr['r2']:.3f}"
                 if c.change is not None:
-                    ours += f"; thesis' change {_pct(c.change)}"
+                    over = c.over or (min(s.values), max(s.values))
+                    mine = change_over(view.xs, view.ours(metric), over)
+                    gap = (1 + mine) / (1 + c.change) - 1
+                    ours += (f"; thesis' change {_pct(c.change)} from {over[0]:g} to "
+                             f"{over[1]:g}, ours {_pct(mine)}: normalised gap {_pct(gap)}")
+                    if s.thesis_column(metric) is None and np.isfinite(gap):
+                        gaps.append(gap)  # a stated change is the figure's only number
             else:
                 ok, ours = None, UNMEASURED.get(c.quantity, "not measured by this study")
             verdicts.append(ok)
             verdict = 'yes' if ok else ('no' if ok is False else '-')
             if metric == "nu" and ok is False:  # is it the plates' end zones?
                 tg = view.trend("nu_gauge")
-                if np.isfinite(tg.get("change", np.nan)) and agrees(c.direction, tg):
+                if np.isfinite(tg.get("change", np.nan)):
                     ours += (f"; with the gauge's axial strain {tg['direction']}, last/first "
-                             f"{_pct(tg['change'])}: the plates' end zones make the change")
-                    verdict = "no (yes with the gauge)"
+                             f"{_pct(tg['change'])}, spread {100 * tg['spread']:.1f} %")
+                    if agrees(c.direction, tg):
+                        ours += ": the plates' end zones make the change"
+                        verdict = "no (yes with the gauge)"
             text = c.text.replace("|", "/")
             lines.append(f"| {where}: {c.quantity} | {c.direction}: \"{text}\" | {ours} | "
                          f"{verdict} |")
@@ -279,7 +299,7 @@ def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
                "agree": sum(v is True for v in verdicts),
                "disagree": sum(v is False for v in verdicts),
                "gaps": len(gaps), "within": sum(abs(g) <= TOLERANCE for g in gaps),
-               "max_gap": max((abs(g) for g in gaps), default=float("nan"))}
+               "max_gap": max(gaps, key=abs, default=float("nan"))}
     return lines, summary
 
 
@@ -373,7 +393,7 @@ def _fabric_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[s
     """Table 4.2 beside ours, and Figs 4.8-4.9."""
     if not res.fabric:
         return []
-    from .fabric import plot_fabric, table_4_2
+    from .fabric import distribution, plot_fabric, table_4_2
 
     t = table_4_2()
     names = list(t["specimens"])
@@ -384,7 +404,7 @@ def _fabric_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[s
              f"Our three specimens are {1e3 * d:.0f} x {1e3 * h:.0f} mm cylinders with the "
              "thesis' radii (uniform between its r_min and r_max); the thesis' are "
              "100 x 200 mm, so their particle counts differ by the volume ratio.", "",
-             f"![Figs 4.8-4.9]({rel}/fabric.png)", "",
+             f"![Figs 4.8-4.10]({rel}/fabric.png)", "",
              "| specimen | radii (mm) | particles ours | thesis | r_av (mm) ours | thesis | "
              "porosity ours | thesis | bonds per particle at eta 1.2, ours |",
              "|---|---|---|---|---|---|---|---|---|"]
@@ -401,6 +421,16 @@ def _fabric_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[s
     for row, name in zip(res.fabric, names):
         lines.append(f"| {name} | " + " | ".join(f"{v:.2f}" for v in
                                                  row["bonds_per_particle"].values()) + " |")
+    lines += ["", "The distribution of bonds per particle at eta 1.2 (Fig 4.10; the thesis "
+              "gives it only as a figure, for its reference specimen):", "",
+              "| specimen | mode | standard deviation | particles with 3 bonds or fewer | "
+              "with 13 or more |", "|---|---|---|---|---|"]
+    for row, name in zip(res.fabric, names):
+        share = distribution(row)
+        k = np.arange(share.size)
+        sd = float(np.sqrt(share @ (k - share @ k) ** 2))
+        lines.append(f"| {name} | {int(np.argmax(share))} | {sd:.2f} | "
+                     f"{100 * share[:4].sum():.1f} % | {100 * share[13:].sum():.1f} % |")
     return lines + [""]
 
 
@@ -463,7 +493,8 @@ def _calibration_section(res: StudyResults, fig_dir: Path | None, rel: str) -> l
 
 
 ARROW = {"increasing": "up", "decreasing": "down", "none": "none", "peak": "peak",
-         "saturating": "saturating", "nonlinear": "nonlinear", "unknown": "?"}
+         "saturating": "saturating", "nonlinear": "nonlinear", "linear": "linear",
+         "unknown": "?"}
 
 
 def _summary_section(res: StudyResults, summary: ThesisStudy) -> list[str]:
@@ -542,7 +573,7 @@ def write_report(res: StudyResults, out: str | Path, *, command: str = "dem stud
     body += _choices_section(res)
     body += gaps_section(res, fig_dir, rel, study_notes(size=size).get("gaps"))
     body += _calibration_section(res, fig_dir, rel)
-    body = _fabric_section(res, fig_dir, rel) + body
+    body = _fabric_section(res, fig_dir, rel) + reference_section(res, fig_dir, rel) + body
     for s in thesis_studies().values():
         if not s.runnable and s.claims and any(c.parameter for c in s.claims):
             body += _summary_section(res, s)
@@ -563,7 +594,13 @@ def write_report(res: StudyResults, out: str | Path, *, command: str = "dem stud
             "its trend is significant when it moves the result by more than twice the "
             f"coefficient of variation of {len(res.plan.noise)} reference runs with different "
             "strength draws on that packing (or 2 %, whichever is larger). The scatter "
-            "between packings is larger and is given for scale.", "",
+            "between packings is larger and is given for scale. A trend the thesis calls "
+            "no significant influence agrees only where ours stays within that band or "
+            f"within {100 * NO_INFLUENCE:.0f} % (the thesis' own measure: its Table 5.3's "
+            "E_c moves 5 % and it calls that not significant) over the whole range, whether "
+            "or not it has a direction; a relation it calls linear, where a straight line "
+            f"explains {LINEAR_R2} of the variance (R^2); a change it states in per cent is "
+            "set beside ours over the same values and counts with the table values.", "",
             "| reference | f_c (MPa) | E_c(0.4) (GPa) | eps_c | nu(0.4) |", "|---|---|---|---|---|",
             "| thesis (" + thesis_reference_source().split(" (")[0] + ") | "
             + " | ".join(_fmt(ref.get(m)) for m in ("f_c", "E_c", "eps_c", "nu")) + " |",
@@ -580,12 +617,13 @@ def write_report(res: StudyResults, out: str | Path, *, command: str = "dem stud
             "## Summary", "",
             "| study | thesis section | trend statements agreeing (of those judged) | "
             "values within "
-            f"{100 * TOLERANCE:.0f} % (normalised) | largest gap |", "|---|---|---|---|---|"]
+            f"{100 * TOLERANCE:.0f} % (normalised: table values and stated changes) | "
+            "largest gap |", "|---|---|---|---|---|"]
     for s in summaries:
         head.append(f"| [{s['title']}](#{_anchor(s)}) | {s['section']} | "
                     f"{s['agree']} of {s['claims']}"
                     + (f" ({s['unjudged']} not judged)" if s["unjudged"] else "") + " | "
-                    + (f"{s['within']} of {s['gaps']}" if s["gaps"] else "no thesis table")
+                    + (f"{s['within']} of {s['gaps']}" if s["gaps"] else "no thesis values")
                     + f" | {_pct(s['max_gap']) if s['gaps'] else '-'} |")
     if res.missing:
         only = ",".join(res.missing)

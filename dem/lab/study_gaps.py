@@ -236,7 +236,18 @@ def _accounted(packs: list[dict], bpp_share: float, res: StudyResults) -> list[s
     _, cov_e = res.noise(ec, packings=True)
     _, cov_n = res.noise(nu, packings=True)
     with_bpp = (f", and {e_all:.2f} GPa ({pct(e_all / th['E_c'] - 1)}) with the thesis' "
-                "bonds per particle" if np.isfinite(bpp_share) else "")
+                f"bonds per particle (the gauge's reading raised by the {pct(bpp_share)} the "
+                "eta study's slope gives)" if np.isfinite(bpp_share) else "")
+    gap_e, gap_n = e_gauge / th["E_c"] - 1, nu_gauge / th["nu"] - 1
+    if abs(gap_e) <= 2 * cov_e and abs(gap_n) <= 2 * cov_n:
+        close = ("That the gauge's reading agrees, within twice the scatter between "
+                 "packings, says the difference lies in the layers at the plates (seating, "
+                 "the looser packing there), not in the bulk of the specimen.")
+    else:
+        close = ("The gauge's reading is still beyond twice the scatter between packings "
+                 f"(E_c(0.4) {pct(gap_e)} against {100 * 2 * cov_e:.1f} %, nu(0.4) "
+                 f"{pct(gap_n)} against {100 * 2 * cov_n:.1f} %): the layers at the plates "
+                 "account for part of the difference, not for all of it.")
     return ["", f"**What the measured causes leave** (mean of {len(packs)} packings). "
             f"E_c(0.4): {e_plate:.2f} GPa from plate travel ({pct(e_plate / th['E_c'] - 1)} "
             f"against the thesis), {e_gauge:.2f} GPa from the middle-third gauge "
@@ -246,9 +257,7 @@ def _accounted(packs: list[dict], bpp_share: float, res: StudyResults) -> list[s
             f"strain ({pct(nu_gauge / th['nu'] - 1)}); the packings scatter by "
             f"{100 * cov_n:.1f} %. The thesis measured its strain over the full height "
             "(its Eq. 4.3), as plate travel does here: had its specimen our end zones, its "
-            "E_c and nu would read low too. That the gauge reading agrees says the "
-            "difference lies in the layers at the plates (seating, the looser packing "
-            "there), not in the bulk of the specimen."] + _strain_at_peak(packs, th)
+            "E_c and nu would read low too. " + close] + _strain_at_peak(packs, th)
 
 
 def _strain_at_peak(packs: list[dict], th: dict) -> list[str]:

@@ -26,7 +26,8 @@ else:  # pragma: no cover - python 3.10
 DATA = Path(__file__).parent / "data" / "thesis_studies.toml"
 
 #: the trend shapes a claim may state
-DIRECTIONS = ("increasing", "decreasing", "none", "peak", "saturating", "nonlinear")
+DIRECTIONS = ("increasing", "decreasing", "none", "peak", "saturating", "nonlinear",
+              "linear")
 #: the bulk quantities a claim or a table column may name, with their units
 QUANTITIES = {"f_c": "MPa", "eps_c": "", "E_c": "GPa", "nu": "", "broken": "%",
               "tension_share": "%", "failure_mode": "", "residual": "MPa", "other": ""}
@@ -43,6 +44,8 @@ class Claim:
     change: float | None = None
     at: str = ""
     parameter: str = ""  # the row of a summary table the claim is about
+    over: tuple[float, float] | None = None  # the values ``change`` is between (thesis'
+    # units; default: the study's first and last value)
 
 
 @dataclass(frozen=True)
@@ -85,10 +88,14 @@ def _claim(d: dict, where: str) -> Claim:
     if d["direction"] not in DIRECTIONS:
         raise InputError(f"{where}: direction {d['direction']!r} is not one of {DIRECTIONS}")
     change = d.get("change")
+    over = d.get("over")
+    if over is not None and (len(over) != 2 or change is None):
+        raise InputError(f"{where}: 'over' must be two values, with a 'change'")
     return Claim(quantity=str(d["quantity"]), direction=str(d["direction"]),
                  text=str(d["text"]), figure=str(d.get("figure", "")),
                  change=None if change is None else float(change), at=str(d.get("at", "")),
-                 parameter=str(d.get("parameter", "")))
+                 parameter=str(d.get("parameter", "")),
+                 over=None if over is None else (float(over[0]), float(over[1])))
 
 
 def _study(d: dict) -> ThesisStudy:

@@ -59,7 +59,8 @@ def describe(res) -> str:
         a = float(np.mean([r[gauge] for r in cored]))
         b = float(np.mean([r[gauge] for r in moulded]))
         text += (f"; nu(0.4) with the middle-third gauge's axial strain {a:.3f} against "
-                 f"{b:.3f} ({100 * (a / b - 1):+.1f} %)")
+                 f"{b:.3f} ({100 * (a / b - 1):+.1f} %; the row's cells read plate "
+                 "travel)")
     walls = res.walls
     if "moulded" in walls:
         w = walls["moulded"]

@@ -38,13 +38,14 @@ def main(argv=None) -> int:
     res = cached_results(a.size, cache=cache, **kw)
     d, h = SIZES[a.size]
     volume = np.pi * d**2 / 4 * h
+    study = next(s for s in res.plan.studies if s.id == "eta")
+    spec = run_specimen(make_run(a.size, 0, {}), cache, pack=False)
+    if spec is None:
+        raise SystemExit(f"no specimen for packing 1 at {a.size} size in {cache}: "
+                         f"run dem studies --cache {cache} first")
     for runs in res.plan.by_study["eta"]:
         run = runs[0]
-        eta = float(dict(run.changes).get("eta", 1.2))
-        spec = run_specimen(make_run(a.size, 0, {}), cache, pack=False)
-        if spec is None:
-            raise SystemExit(f"no specimen for packing 1 at {a.size} size in {cache}: "
-                             f"run dem studies --cache {cache} first")
+        eta = float(dict(run.changes).get("eta", study.reference_value))
         mat = run.material()
         law = TimoshenkoBond.from_material(mat)
         i, j = bond_pairs(spec.positions, spec.radii, eta)
@@ -53,8 +54,8 @@ def main(argv=None) -> int:
         k, _ = stiffness_scalars(mat.E_b, mat.nu_b, rb, L, law.shear_factor)
         E, nu = axial_moduli(affine_stiffness(spec.positions, i, j, k[:, 0], k[:, 2], volume))
         row = res.rows.get(run, {})
-        got = {k: (None if row.get(key) is None else round(row[key], 4))
-               for k, key in (("nu_plate", "nu(0.4)"), ("nu_gauge", "nu(0.4) gauge"),
+        got = {name: (None if row.get(key) is None else round(row[key], 4))
+               for name, key in (("nu_plate", "nu(0.4)"), ("nu_gauge", "nu(0.4) gauge"),
                               ("E_plate_GPa", "E_c(0.4) (GPa)"),
                               ("E_gauge_GPa", "E_c(0.4) gauge (GPa)"))}
         print(json.dumps({"size": a.size, "eta": eta,

@@ -5,7 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from dem.errors import InputError
 from dem.lab.affine_estimate import affine_stiffness, axial_moduli
+
+N, L, V, K_AX = 20000, 4e-3, 2e-4, 3e6
 
 
 def _sphere(n: int) -> np.ndarray:
@@ -17,40 +20,49 @@ def _sphere(n: int) -> np.ndarray:
     return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
 
 
+def _fabric(directions: np.ndarray, k_1: float) -> np.ndarray:
+    n = directions.shape[0]
+    pos = np.concatenate([np.zeros((n, 3)), L * directions]) + np.array([0.1, -0.2, 0.3])
+    return affine_stiffness(pos, np.arange(n), np.arange(n) + n, np.full(n, K_AX), k_1, V)
+
+
 @pytest.mark.parametrize("ratio", [0.0, 0.25, 1.0])
 def test_isotropic_fabric_gives_the_closed_form(ratio):
-    """nu = (k_ax - k_1) / (4 k_ax + k_1) and E = mu (3 lam + 2 mu) / (lam + mu), with
-    lam = N L^2 (k_ax - k_1) / (15 V), mu = N L^2 (2 k_ax + 3 k_1) / (30 V); a central-force
-    network (k_1 = 0) has Cauchy's 1/4."""
-    n, L, V, kax = 20000, 4e-3, 2e-4, 3e6
-    k1 = ratio * kax
-    d = _sphere(n)
-    pos = np.concatenate([np.zeros((n, 3)), L * d]) + np.array([0.1, -0.2, 0.3])
-    i, j = np.arange(n), np.arange(n) + n
-    C = affine_stiffness(pos, i, j, np.full(n, kax), np.full(n, k1), V)
+    """lam = N L^2 (k_ax - k_1) / (15 V), mu = N L^2 (2 k_ax + 3 k_1) / (30 V), so
+    nu = (k_ax - k_1) / (4 k_ax + k_1); a central-force network (k_1 = 0) has Cauchy's 1/4.
+    The shear entries hold mu with engineering strains (C44 = C66 = mu, C12 = lam)."""
+    k1 = ratio * K_AX
+    C = _fabric(_sphere(N), k1)
+    lam = N * L**2 * (K_AX - k1) / (15 * V)
+    mu = N * L**2 * (2 * K_AX + 3 * k1) / (30 * V)
+    assert C[0, 1] == pytest.approx(lam, rel=1e-3, abs=1e-3 * mu)
+    for a in (3, 4, 5):
+        assert C[a, a] == pytest.approx(mu, rel=1e-3)
+    assert C[0, 0] == pytest.approx(lam + 2 * mu, rel=1e-3)
     E, nu = axial_moduli(C)
-    lam = n * L**2 * (kax - k1) / (15 * V)
-    mu = n * L**2 * (2 * kax + 3 * k1) / (30 * V)
-    assert nu == pytest.approx((kax - k1) / (4 * kax + k1), abs=2e-4)
+    assert nu == pytest.approx((K_AX - k1) / (4 * K_AX + k1), abs=2e-4)
     assert E == pytest.approx(mu * (3 * lam + 2 * mu) / (lam + mu), rel=1e-3)
-    # orientation never changes a result: the same fabric turned about an oblique axis
-    c, s = np.cos(0.7), np.sin(0.7)
-    R = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]) @ np.array([[1, 0, 0], [0, c, -s],
-                                                               [0, s, c]])
-    E2, nu2 = axial_moduli(affine_stiffness(pos @ R.T, i, j, np.full(n, kax),
-                                            np.full(n, k1), V))
-    assert nu2 == pytest.approx(nu, abs=5e-4) and E2 == pytest.approx(E, rel=2e-3)
 
 
-def test_a_fabric_along_the_axis_is_stiffer_along_it():
-    """Bonds leaning toward z stiffen E_zz over the isotropic fabric's."""
-    n = 20000
-    d = _sphere(n) * np.array([1.0, 1.0, 2.0])
+def test_orientation_never_changes_the_result():
+    """A fabric leaning toward z, turned so that its axis lies along x: its stiffness
+    along x is what it had along z, and it is stiffer along its axis than across."""
+    d = _sphere(N) * np.array([1.0, 1.0, 2.0])
     d /= np.linalg.norm(d, axis=1)[:, None]
-    pos = np.concatenate([np.zeros((n, 3)), 4e-3 * d])
-    i, j = np.arange(n), np.arange(n) + n
-    k = np.full(n, 3e6)
-    E_aniso, _ = axial_moduli(affine_stiffness(pos, i, j, k, 0.25 * k, 2e-4))
-    pos_iso = np.concatenate([np.zeros((n, 3)), 4e-3 * _sphere(n)])
-    E_iso, _ = axial_moduli(affine_stiffness(pos_iso, i, j, k, 0.25 * k, 2e-4))
-    assert E_aniso > 1.1 * E_iso
+    S = np.linalg.inv(_fabric(d, 0.25 * K_AX))
+    turn = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # z -> x
+    S_turned = np.linalg.inv(_fabric(d @ turn.T, 0.25 * K_AX))
+    assert S_turned[0, 0] == pytest.approx(S[2, 2], rel=1e-9)
+    assert S_turned[2, 2] == pytest.approx(S[0, 0], rel=1e-9)
+    assert S_turned[0, 1] == pytest.approx(S[2, 1], rel=1e-9)
+    assert S[2, 2] < 0.8 * S[0, 0]  # E_zz above E_xx by more than a quarter
+    E, nu = axial_moduli(np.linalg.inv(S))
+    assert E == pytest.approx(1 / S[2, 2]) and nu == pytest.approx(-S[0, 2] / S[2, 2])
+
+
+def test_bad_bonds_are_refused():
+    pos = np.zeros((2, 3))
+    with pytest.raises(InputError, match="distinct"):
+        affine_stiffness(pos, [0], [1], 1.0, 1.0, 1.0)
+    with pytest.raises(InputError, match="volume"):
+        affine_stiffness(np.eye(3)[:2], [0], [1], 1.0, 1.0, 0.0)

@@ -68,14 +68,27 @@ def test_trend_shapes_against_the_scatter():
     assert not agrees("none", pk)
     scatter = shape(x, [1.0, 1.12, 0.95, 1.1, 1.01], 1.0, cov=0.01)
     assert scatter["direction"] == "none" and not agrees("none", scatter)
-    # "linear": a direction, and a straight line explaining 99 % of the variance
+    # "linear": a direction and not nonlinear (off a straight line by more than the band
+    # and 5 % of the spread); the two verdicts never both hold
     assert lin["r2"] == pytest.approx(1.0) and agrees("linear", lin)
-    assert sat["r2"] < 0.99 and not agrees("linear", sat)
+    assert sat["nonlinear"] and not agrees("linear", sat)
     assert not agrees("linear", flat)
+    wide = shape([5, 10, 20, 35, 50, 60, 80], [.2, .35, .62, 1, 1.45, 1.65, 2.2], 1.0, 0.01)
+    assert agrees("linear", wide) != agrees("nonlinear", wide)
+    # "none" against pure scatter: n draws of CoV 5 % spread beyond the limit one time
+    # in twenty (the 95th percentile of the normal range), so the verdict fails only then
+    rng = np.random.default_rng(7)
+    draws = 1.0 + 0.05 * rng.standard_normal((4000, 5))
+    limit = shape(x, draws[0], 1.0, cov=0.05)["none_limit"]
+    assert limit == pytest.approx(3.858 * 0.05, rel=1e-3)
+    fails = np.mean([not agrees("none", shape(x, d, 1.0, cov=0.05)) for d in draws[:800]])
+    assert 0.02 < fails < 0.09
+    assert shape(x, draws[0], 1.0, cov=0.001)["none_limit"] == pytest.approx(0.05)
     # a change stated over part of the range, read between those values
     assert change_over(x, [1.0, 2.0, 4.0, 5.0, 6.0], (2.0, 4.0)) == pytest.approx(1.5)
     assert change_over(x, [1.0, 2.0, 4.0, 5.0, 6.0], (5.0, 1.0)) == pytest.approx(-5 / 6)
     assert np.isnan(change_over(x, [1.0, 2.0, 4.0, 5.0, 6.0], (2.5, 4.0)))
+    assert np.isnan(change_over(x, [0.0, 2.0, 4.0, 5.0, 6.0], (1.0, 4.0)))
 
 
 def test_plan_shares_the_reference_and_leaves_out_the_expensive_values():
@@ -297,3 +310,24 @@ def test_each_page_prints_its_own_notes(tmp_path):
     assert _claim_metric(after) == "broken_end"
     assert _claim_metric(Claim("broken", "none", "at 40% of the strength")) == "broken_04"
     assert _claim_metric(Claim("broken", "none", "by the ultimate strength")) == "broken"
+
+
+@pytest.mark.parametrize("over, match", [("[35.0, 70.0]", "two of the study's values"),
+                                         ("35.0", "must be two"), ('"ab"', "must be two")])
+def test_a_stated_change_over_values_the_study_lacks_is_refused(tmp_path, over, match):
+    from dem.errors import InputError
+
+    path = tmp_path / "studies.toml"
+    path.write_text(f"""[[study]]
+id = "E_b"
+parameter = "E_b"
+values = [5.0, 35.0, 80.0]
+[[study.claim]]
+quantity = "f_c"
+direction = "decreasing"
+change = -0.065
+over = {over}
+text = "the bulk strength increases slightly"
+""")
+    with pytest.raises(InputError, match=match):
+        thesis_studies(path)

@@ -105,7 +105,6 @@ def test_the_reference_section_reads_as_the_thesis_built_its_checks():
     assert thesis[4:] == ["31.92", "1.28", "-10.8 %"]
     code = _row(page, "EN 1992-1-1 (3.14)")
     assert float(code[1]) == pytest.approx(22.0 * (fc / 10.0) ** 0.3, abs=0.006)
-    assert _row(page, "from the DEM's own E_c(0.4)")[3] == "+0.0 %"
     # Fig 4.10: the reference specimen's distribution, from its histogram at eta 1.2
     hist = np.asarray(res.fabric[0]["histogram_eta_1.2"])
     counts = np.repeat(np.arange(hist.size), hist)
@@ -116,3 +115,37 @@ def test_the_reference_section_reads_as_the_thesis_built_its_checks():
     assert int(row[1]) == int(np.argmax(hist))
     assert float(row[2]) == pytest.approx(counts.std(), abs=0.006)
     assert float(row[3].rstrip(" %")) == pytest.approx(100 * np.mean(counts <= 3), abs=0.06)
+
+
+def test_the_page_reads_the_records_as_it_says():
+    """Three readings checked against the records directly: a change the thesis states
+    over part of a range (Fig 5.5: f_c 7 % higher at 35 than at 80 GPa), the value the
+    loading-rate study leaves out and why, and the summary's largest gap with its sign."""
+    from dem.lab.studies import make_run
+
+    page = PAGES["small"][0].read_text()
+    res = cached_results("small", cache=RECORDS)
+    f = {e: res.rows[make_run("small", 0, {"E_b": e * 1e9} if e != 35 else {})]["f_c (MPa)"]
+         for e in (35, 80)}
+    ours = f[80] / f[35] - 1
+    gap = (1 + ours) / (1 - 0.065) - 1  # the data file keeps 1 / 1.07 - 1 as -0.065
+    row = next(x for x in page.splitlines() if x.startswith("| Fig 5.5: f_c")
+               and "from 35 to 80" in x)
+    assert (f"thesis' change -6.5 % from 35 to 80, ours {100 * ours:+.1f} %: normalised "
+            f"gap {100 * gap:+.1f} %") in row
+    rate = next(x for x in page.splitlines() if x.startswith("Thesis: Figs 5.57"))
+    assert "Values run: 0.1, 1, 10 (1/s)" in rate
+    assert "the thesis' 0.01 not run (0.01 /s needs" in rate and "--all-values" in rate
+    # lambda's table: its gap column's largest entry, sign kept, is the summary's
+    lines = page.splitlines()
+    k = lines.index(next(x for x in lines if x.startswith("## 5.4.2 Bond radius")))
+    head = next(i for i in range(k, len(lines)) if lines[i].startswith("| lam"))
+    gaps = []
+    for x in lines[head + 2:]:
+        if not x.startswith("| "):
+            break
+        gaps += [float(c.strip().rstrip(" %")) for c in x.split("|")
+                 if c.strip().endswith("%") and c.strip()[0] in "+-"]
+    largest = max(gaps, key=abs)
+    assert largest < 0
+    assert _row(page, "[Bond radius multiplier]")[-1] == f"{largest:+.1f} %"

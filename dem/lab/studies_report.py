@@ -22,7 +22,15 @@ from .studies import EXPENSIVE, SIZES, StudyResults
 from .study_gaps import gaps_section
 from .study_notes import reading, study_notes
 from .study_reference import reference_section
-from .study_trends import LINEAR_R2, NO_INFLUENCE, agrees, band, change_over, shape
+from .study_trends import (
+    LINEAR_SHARE,
+    NO_INFLUENCE,
+    NONE_LEVEL,
+    agrees,
+    band,
+    change_over,
+    shape,
+)
 from .thesis_data import ThesisStudy, thesis_reference, thesis_studies
 
 #: metric of a run row and of a thesis table column, with label and unit
@@ -182,13 +190,16 @@ def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
             f"Tables {', '.join(s.tables)}" if s.tables else ""]
     run = [float(x) for x in view.xs]
     left = [v for v in s.values if not np.any(np.isclose(run, v))]
-    why = EXPENSIVE.get(s.parameter, ((), ""))[1] if left else ""
+    costly, why = EXPENSIVE.get(s.id, ((), ""))
+    note = ""
+    if left:
+        note = f"; the thesis' {', '.join(f'{v:g}' for v in left)} not run"
+        if all(np.any(np.isclose(costly, v)) for v in left):
+            note += f" ({why}; `--all-values` runs it)"
     lines.append(f"Thesis: {'; '.join(r for r in refs if r)}. Values run: "
                  f"{', '.join(f'{v:g}' for v in run)}{unit}, reference "
-                 f"{_fmt(s.reference_value)}"
-                 + (f"; the thesis' {', '.join(f'{v:g}' for v in left)} not run"
-                    + (f" ({why}; `--all-values` runs it)" if why else "") if left else "")
-                 + "." + (f" {s.values_note}" if s.values_note else ""))
+                 f"{_fmt(s.reference_value)}{note}."
+                 + (f" {s.values_note}" if s.values_note else ""))
     lines += ["", f"![{s.title}]({fig_rel})", ""]
     if s.figure_titles:
         lines.append("The thesis' figures: " + "; ".join(
@@ -262,9 +273,8 @@ def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
                 flags = [f for f in ("saturating", "peak", "nonlinear") if tr.get(f)]
                 if flags:
                     ours += "; " + ", ".join(flags)
-                if ok and c.direction == "none" and tr["direction"] != "none":
-                    ours += (f" (within the {100 * max(NO_INFLUENCE, tr['band']):.0f} % "
-                             "the thesis calls no significant influence)")
+                if c.direction == "none":
+                    ours += f"; no-influence limit {100 * tr['none_limit']:.1f} %"
                 if c.direction == "linear":
                     ours += f"; a straight line explains R^2 = {tr['r2']:.3f}"
                 if c.change is not None:
@@ -595,12 +605,15 @@ def write_report(res: StudyResults, out: str | Path, *, command: str = "dem stud
             f"coefficient of variation of {len(res.plan.noise)} reference runs with different "
             "strength draws on that packing (or 2 %, whichever is larger). The scatter "
             "between packings is larger and is given for scale. A trend the thesis calls "
-            "no significant influence agrees only where ours stays within that band or "
-            f"within {100 * NO_INFLUENCE:.0f} % (the thesis' own measure: its Table 5.3's "
-            "E_c moves 5 % and it calls that not significant) over the whole range, whether "
-            "or not it has a direction; a relation it calls linear, where a straight line "
-            f"explains {LINEAR_R2} of the variance (R^2); a change it states in per cent is "
-            "set beside ours over the same values and counts with the table values.", "",
+            "no significant influence agrees only where our whole series spreads no more "
+            f"than pure scatter of that CoV would one time in {1 / NONE_LEVEL:.0f} (the 95th "
+            "percentile of the range of as many normal draws) or than "
+            f"{100 * NO_INFLUENCE:.0f} % (the thesis' own measure: its Table 5.3's E_c moves "
+            "5 % and it calls that not significant), whether or not it has a direction. A "
+            "curve is nonlinear where it strays from a straight line by more than the band "
+            f"and {100 * LINEAR_SHARE:.0f} % of its spread, linear otherwise. A change the "
+            "thesis states in per cent is set beside ours over the same values and counts "
+            "with the table values.", "",
             "| reference | f_c (MPa) | E_c(0.4) (GPa) | eps_c | nu(0.4) |", "|---|---|---|---|---|",
             "| thesis (" + thesis_reference_source().split(" (")[0] + ") | "
             + " | ".join(_fmt(ref.get(m)) for m in ("f_c", "E_c", "eps_c", "nu")) + " |",

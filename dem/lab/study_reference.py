@@ -61,11 +61,14 @@ def _eurocode_rows(ref: dict) -> list[str]:
 def _fig_5_47(res: StudyResults, fig_dir: Path | None, rel: str) -> list[str]:
     if "eta" not in res.plan.by_study:
         return []
+    study = next(s for s in res.plan.studies if s.id == "eta")
     pts, etas = [], []
     for rs, runs in zip(res.run_rows("eta"), res.plan.by_study["eta"], strict=True):
-        if rs and np.isfinite(rs[0].get("f_c (MPa)", np.nan)):
-            pts.append((rs[0]["f_c (MPa)"] * 1e6, rs[0]["E_c(0.4) (GPa)"] * 1e9))
-            etas.append(dict(runs[0].changes).get("eta", 1.2))
+        fc, ec = (rs[0].get(k, np.nan) if rs else np.nan
+                  for k in ("f_c (MPa)", "E_c(0.4) (GPa)"))
+        if np.isfinite(fc) and np.isfinite(ec) and fc > 0 and ec > 0:
+            pts.append((fc * 1e6, ec * 1e9))
+            etas.append(dict(runs[0].changes).get("eta", study.reference_value))
     if not pts:
         return []
     name = "stiffness_strength.png"

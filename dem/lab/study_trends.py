@@ -3,10 +3,15 @@
 A study's result (``f_c`` against the bond tensile strength, say) is judged as the thesis
 states its own: increasing, decreasing, none (no significant influence), a peak, saturating
 or nonlinear. What is significant is set by the scatter of the reference runs: a change
-smaller than ``2 CoV`` of the reference (or 2 %, whichever is larger) is none.
+smaller than ``2 CoV`` of the reference (or 2 %, whichever is larger) is none. A thesis'
+"no significant influence" agrees where our whole series spreads no more than pure
+scatter would one time in twenty (the 95th percentile of the range of as many normal
+draws, in units of the CoV), or than the 5 % the thesis itself calls no influence.
 """
 
 from __future__ import annotations
+
+from functools import lru_cache
 
 import numpy as np
 from scipy import stats
@@ -16,8 +21,26 @@ MIN_BAND = 0.02
 #: the change the thesis itself still calls "no significant influence": E_c(0.4) moves
 #: 5 % over its bond Poisson's ratio study (Table 5.3), which it calls not significant
 NO_INFLUENCE = 0.05
-#: the share of the variance a straight line must explain for a "linear" relation (R^2)
-LINEAR_R2 = 0.99
+#: how far from a straight line a curve may stray, as a share of its spread, and still be
+#: called linear (beyond the scatter band as well: nonlinear)
+LINEAR_SHARE = 0.05
+#: the chance that pure scatter spreads beyond the "no influence" limit
+NONE_LEVEL = 0.05
+
+
+@lru_cache(maxsize=64)
+def range_quantile(n: int, level: float = NONE_LEVEL) -> float:
+    """The range (max - min) of ``n`` normal draws, in standard deviations, that pure
+    scatter exceeds with probability ``level``."""
+    return float(stats.studentized_range.ppf(1.0 - level, int(n), np.inf))
+
+
+def none_limit(cov: float, n: int) -> float:
+    """The largest spread (fraction of the reference) of ``n`` values that still agrees
+    with "no significant influence": what ``n`` draws of scatter of CoV ``cov`` exceed one
+    time in twenty, or :data:`NO_INFLUENCE`, whichever is larger."""
+    c = max(cov, MIN_BAND / 2.0) if np.isfinite(cov) else 1.25 * MIN_BAND
+    return max(NO_INFLUENCE, range_quantile(max(int(n), 2)) * c)
 
 
 def band(cov: float) -> float:
@@ -30,15 +53,18 @@ def shape(xs, ys, ref: float, cov: float) -> dict:
 
     Returns ``direction`` (increasing, decreasing or none), ``change`` (last over first,
     minus one), ``spread`` ((max - min) / ref), ``rho`` (Spearman's rank correlation),
-    ``r2`` (the share of the variance a straight line explains) and the shape flags
-    ``saturating``, ``peak`` and ``nonlinear``."""
+    ``r2`` (the share of the variance a straight line explains), ``none_limit``
+    (:func:`none_limit`) and the shape flags ``saturating``, ``peak`` and ``nonlinear``
+    (the largest distance from a straight line beyond both the band and
+    :data:`LINEAR_SHARE` of the spread)."""
     x = np.asarray(xs, float)
     y = np.asarray(ys, float) / float(ref)
     ok = np.isfinite(x) & np.isfinite(y)
     x, y = x[ok], y[ok]
     out = {"direction": "none", "change": float("nan"), "spread": float("nan"),
            "rho": float("nan"), "r2": float("nan"), "saturating": False, "peak": False,
-           "nonlinear": False, "band": band(cov), "n": int(x.size)}
+           "nonlinear": False, "band": band(cov), "n": int(x.size),
+           "none_limit": none_limit(cov, x.size)}
     if x.size < 3:
         out["direction"] = "unknown"
         return out
@@ -57,7 +83,7 @@ def shape(xs, ys, ref: float, cov: float) -> dict:
         out["saturating"] = bool(abs(last) < 0.5 * abs(first)
                                  or np.sign(last) != np.sign(first))
     fit = np.polyval(np.polyfit(x, y, 1), x)
-    out["nonlinear"] = bool(np.max(np.abs(y - fit)) > b)
+    out["nonlinear"] = bool(np.max(np.abs(y - fit)) > max(b, LINEAR_SHARE * spread))
     ss = float(np.sum((y - y.mean()) ** 2))
     out["r2"] = 1.0 - float(np.sum((y - fit) ** 2)) / ss if ss > 0 else float("nan")
     return out
@@ -67,18 +93,16 @@ def agrees(claim_direction: str, ours: dict) -> bool | None:
     """Whether our series shows the direction or shape the thesis states (None: cannot say).
 
     ``increasing``/``decreasing`` need our direction to match; ``none`` needs the whole
-    spread within the scatter band or within :data:`NO_INFLUENCE`, the thesis' own
-    measure of no influence (a large spread with no direction, a scatter or a peak, is an
-    influence); ``linear`` needs a direction and a straight line explaining
-    :data:`LINEAR_R2` of the variance; ``peak``, ``saturating`` and ``nonlinear`` need
-    that flag."""
+    spread within ``none_limit`` (a large spread with no direction, a scatter or a peak,
+    is an influence); ``linear`` needs a direction and no ``nonlinear`` flag; ``peak``,
+    ``saturating`` and ``nonlinear`` need that flag."""
     d = ours["direction"]
     if d == "unknown":
         return None
     if claim_direction == "none":
-        return bool(ours["spread"] <= max(NO_INFLUENCE, ours["band"]))
+        return bool(ours["spread"] <= ours["none_limit"])
     if claim_direction == "linear":
-        return d in ("increasing", "decreasing") and bool(ours["r2"] >= LINEAR_R2)
+        return d in ("increasing", "decreasing") and not ours["nonlinear"]
     if claim_direction in ("increasing", "decreasing"):
         return d == claim_direction
     if claim_direction == "saturating":
@@ -98,4 +122,7 @@ def change_over(xs, ys, over: tuple[float, float]) -> float:
     at = [np.flatnonzero(np.isclose(x, v)) for v in over]
     if any(a.size == 0 for a in at):
         return float("nan")
-    return float(y[at[1][0]] / y[at[0][0]] - 1.0)
+    first, last = float(y[at[0][0]]), float(y[at[1][0]])
+    if first == 0.0 or not np.isfinite(first) or not np.isfinite(last):
+        return float("nan")
+    return last / first - 1.0

@@ -89,8 +89,11 @@ def _claim(d: dict, where: str) -> Claim:
         raise InputError(f"{where}: direction {d['direction']!r} is not one of {DIRECTIONS}")
     change = d.get("change")
     over = d.get("over")
-    if over is not None and (len(over) != 2 or change is None):
-        raise InputError(f"{where}: 'over' must be two values, with a 'change'")
+    if over is not None and not (isinstance(over, list | tuple) and len(over) == 2
+                                 and all(isinstance(v, int | float) for v in over)
+                                 and change is not None):
+        raise InputError(f"{where}: a claim's 'over' must be two of the study's values, "
+                         f"with a 'change' (got over = {over!r})")
     return Claim(quantity=str(d["quantity"]), direction=str(d["direction"]),
                  text=str(d["text"]), figure=str(d.get("figure", "")),
                  change=None if change is None else float(change), at=str(d.get("at", "")),
@@ -121,7 +124,17 @@ def _study(d: dict) -> ThesisStudy:
         figures=tuple(str(f) for f in d.get("figures", ())),
         figure_titles=tuple(str(f) for f in d.get("figure_titles", ())),
         tables=tuple(str(t) for t in d.get("tables", ())), table=table, table_source=source,
-        claims=tuple(_claim(c, where) for c in d.get("claim", ())))
+        claims=_claims(d, where, values))
+
+
+def _claims(d: dict, where: str, values: tuple[float, ...]) -> tuple[Claim, ...]:
+    claims = tuple(_claim(c, where) for c in d.get("claim", ()))
+    for c in claims:
+        if c.over is not None and not all(any(math.isclose(v, w) for w in values)
+                                          for v in c.over):
+            raise InputError(f"{where}: a claim's 'over' {c.over} must be two of the "
+                             f"study's values {values}")
+    return claims
 
 
 @lru_cache(maxsize=4)

@@ -239,7 +239,9 @@ def _accounted(packs: list[dict], bpp_share: float, res: StudyResults) -> list[s
                 f"bonds per particle (the gauge's reading raised by the {pct(bpp_share)} the "
                 "eta study's slope gives)" if np.isfinite(bpp_share) else "")
     gap_e, gap_n = e_gauge / th["E_c"] - 1, nu_gauge / th["nu"] - 1
-    if abs(gap_e) <= 2 * cov_e and abs(gap_n) <= 2 * cov_n:
+    if not (np.isfinite(cov_e) and np.isfinite(cov_n)):
+        close = ""  # one packing: no scatter to weigh the gauge's reading against
+    elif abs(gap_e) <= 2 * cov_e and abs(gap_n) <= 2 * cov_n:
         close = ("That the gauge's reading agrees, within twice the scatter between "
                  "packings, says the difference lies in the layers at the plates (seating, "
                  "the looser packing there), not in the bulk of the specimen.")
@@ -257,7 +259,8 @@ def _accounted(packs: list[dict], bpp_share: float, res: StudyResults) -> list[s
             f"strain ({pct(nu_gauge / th['nu'] - 1)}); the packings scatter by "
             f"{100 * cov_n:.1f} %. The thesis measured its strain over the full height "
             "(its Eq. 4.3), as plate travel does here: had its specimen our end zones, its "
-            "E_c and nu would read low too. " + close] + _strain_at_peak(packs, th)
+            "E_c and nu would read low too." + (" " + close if close else "")] + \
+        _strain_at_peak(packs, th)
 
 
 def _strain_at_peak(packs: list[dict], th: dict) -> list[str]:

@@ -342,9 +342,10 @@ def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
                      for label, ch in CHOICES.items()}
         p.cored = [add(make_run(size, k, {}, specimen="cored"))
                    for k in range(int(noise_seeds))]
-        if size == "thesis":  # the small specimen's packings: the size effect (cheap)
+        if size == "thesis":  # the small specimen's packings: the size effect (cheap,
+            # so as many as the small page has)
             p.other_sizes = {"small": [add(make_run("small", k, {}))
-                                       for k in range(int(noise_seeds))]}
+                                       for k in range(max(int(noise_seeds), NOISE_SEEDS))]}
     for s in chosen:
         if not s.runnable:
             continue

@@ -191,7 +191,7 @@ def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults
         text += ("The thesis' stated inputs are plate friction 1 (Table 5.8's reference) "
                  "and strengths truncated between zero and twice the mean; the clipped "
                  "draw also takes E_c(0.4) down with f_c. ")
-    for _other, d1, d2, f1, f2, _, core, _ in _size_effect(res, packs):
+    for _other, d1, d2, f1, f2, _, core, *_ in _size_effect(res, packs):
         text += (f"Our f_c grows with the specimen: {f1:.2f} MPa at {d1:.0f} mm against "
                  f"{f2:.2f} at {d2:.0f} mm, as if a ring at the specimen's side carried no "
                  f"load around a core of {core:.1f} MPa (table above); the thesis, with one "
@@ -293,8 +293,8 @@ def wall_ring(d1: float, f1: float, d2: float, f2: float) -> tuple[float, float]
 
 def _size_effect(res: StudyResults, packs: list[dict]) -> list[tuple]:
     """``(other size, its diameter, ours (mm), its f_c, ours (MPa), wall ring t (mm),
-    core f_c (MPa), the ring that gives the thesis' f_c at its size (mm))`` for each other
-    specimen size whose reference runs are cached."""
+    core f_c (MPa), the ring that gives the thesis' f_c at its size (mm), its packings,
+    ours)`` for each other specimen size whose reference runs are cached."""
     fc = "f_c (MPa)"
     out = []
     for other, runs in res.plan.other_sizes.items():
@@ -307,7 +307,7 @@ def _size_effect(res: StudyResults, packs: list[dict]) -> list[tuple]:
         t, core = wall_ring(d1, f1, d2, f2)
         d_th = 1e3 * SIZES["thesis"][0]
         t_th = d_th / 4.0 * (1.0 - thesis_reference()["f_c"] / core)
-        out.append((other, d1, d2, f1, f2, t, core, t_th))
+        out.append((other, d1, d2, f1, f2, t, core, t_th, len(rows), len(packs)))
     return out
 
 
@@ -316,8 +316,9 @@ def _size_rows(res: StudyResults, packs: list[dict]) -> list[tuple]:
     th = thesis_reference()["f_c"]
     d_th = 1e3 * SIZES["thesis"][0]
     return [(f"specimen size ({d1:.0f} against {d2:.0f} mm)",
-             f"f_c {f1:.2f} against {f2:.2f} MPa (means of the packings): as if a ring of "
+             f"f_c {f1:.2f} against {f2:.2f} MPa (means of {n1} and {n2} packings): as if a "
+             "ring of "
              f"{t:.2f} mm at the side carried no load around a core of {core:.1f} MPa, "
              f"f(D) = f_core (1 - 4 t / D); a ring of {t_th:.2f} mm would give the thesis' "
              f"{th:g} MPa at {d_th:.0f} mm", pct(f1 / f2 - 1), "-", "-")
-            for _, d1, d2, f1, f2, t, core, t_th in _size_effect(res, packs)]
+            for _, d1, d2, f1, f2, t, core, t_th, n1, n2 in _size_effect(res, packs)]

@@ -3,9 +3,11 @@
 ``python -m benchmarks.contacts_at_peak [--size thesis] [--E-b 80]`` runs one compression
 test of the studies (packing 1, strength seed 0; the specimen from the studies' cache)
 and, every sample, splits the touching particle pairs into pairs a bond joined once
-(broken since) and pairs never bonded. Prints one JSON line: the counts at the peak, the
-broken bonds and f_c. The monitor's ``contacts`` column is the first count plus the
-second.
+(broken since) and pairs never bonded, and counts those that transmit more than 1 N (the
+thesis' measure in Section 5.3.1: "approximately 200 non-bonded contacts of which only 50
+transmit a load of over 1 N" at 0.4 f_c). Prints one JSON line: the counts at 0.4 f_c on
+the rising branch and at the peak, the broken bonds and f_c. The monitor's ``contacts``
+column is the first count plus the second.
 """
 
 from __future__ import annotations
@@ -33,22 +35,28 @@ def main(argv=None) -> int:
     samples = {}
 
     def count(sim) -> None:
-        i, j, _, _ = test.contacts.contacts()
+        i, j, _, force = test.contacts.contacts()
         keys = np.minimum(i, j) * n + np.maximum(i, j)
         at = np.minimum(np.searchsorted(bonded, keys), max(bonded.size - 1, 0))
         once = bonded[at] == keys if bonded.size else np.zeros(keys.size, bool)
-        samples[sim.step_count] = (int(np.count_nonzero(once)), int(np.count_nonzero(~once)))
+        loaded = np.linalg.norm(np.asarray(force, float).reshape(-1, 3), axis=1) > 1.0
+        samples[sim.step_count] = (int(np.count_nonzero(once)), int(np.count_nonzero(~once)),
+                                   int(np.count_nonzero(loaded)))
 
     test.sim.add_operation(count, test.sample_every)
     res = test.run(STOP)
     s = res.series
     kp = int(np.argmax(s["stress"]))
-    step = min(samples, key=lambda k: abs(k - int(s["step"][kp])))
-    once, never = samples[step]
-    print(json.dumps({"size": a.size, "E_b_GPa": a.E_b, "f_c_MPa": round(res.bulk.f_c / 1e6, 3),
-                      "broken_at_peak": int(test.n_bonds0 - s["bonds_intact"][kp]),
-                      "touching_at_peak": once + never, "bonded_once": once,
-                      "never_bonded": never}))
+    k04 = int(np.argmax(s["stress"][:kp + 1] >= 0.4 * s["stress"][kp]))
+    out = {"size": a.size, "E_b_GPa": a.E_b, "f_c_MPa": round(res.bulk.f_c / 1e6, 3),
+           "bonds": int(test.n_bonds0)}
+    for name, k in (("at_0.4_fc", k04), ("at_peak", kp)):
+        step = min(samples, key=lambda m: abs(m - int(s["step"][k])))
+        once, never, loaded = samples[step]
+        out[name] = {"broken": int(test.n_bonds0 - s["bonds_intact"][k]),
+                     "touching": once + never, "bonded_once": once, "never_bonded": never,
+                     "over_1_N": loaded}
+    print(json.dumps(out))
     return 0
 
 

@@ -149,3 +149,19 @@ def test_the_page_reads_the_records_as_it_says():
     largest = max(gaps, key=abs)
     assert largest < 0
     assert _row(page, "[Bond radius multiplier]")[-1] == f"{largest:+.1f} %"
+
+
+def test_the_failure_path_row_is_the_paired_draws():
+    """The gap table's failure-path row: each strength draw's f_c at dt 2e-7 s over its f_c
+    at 1e-7 s, from the records, and their standard deviation."""
+    from dem.lab.studies import make_run
+
+    page = PAGES["small"][0].read_text()
+    res = cached_results("small", cache=RECORDS)
+    shifts = [res.rows[make_run("small", k, {"dt": 2e-7}, packing=1)]["f_c (MPa)"]
+              / res.rows[make_run("small", k, {}, packing=1)]["f_c (MPa)"] - 1
+              for k in range(5)]
+    row = _row(page, "the failure's path")
+    assert ", ".join(f"{100 * v:+.1f} %" for v in shifts) in row[1]
+    assert row[2] == f"+/- {100 * np.std(shifts, ddof=1):.1f} %"
+    assert min(shifts) < -0.05  # one draw's path moves f_c by more than 5 %

@@ -50,6 +50,9 @@ NOISE_SEEDS = 5
 #: values left out unless asked for (``all_values=True``): study id -> values, and why
 EXPENSIVE = {"strain_rate": ((0.01,), "0.01 /s needs 100 times the reference's steps "
                              "(about 2.8 million on the small specimen)")}
+#: a change of no physical effect whose runs over the strength draws measure how far the
+#: failure's path moves a one-change comparison (both steps below the critical one)
+PATH_CHANGE = {"dt": 2e-7}
 #: model choices beside the thesis' studies: one change of the reference each (the
 #: "what moves f_c" table); run with every study, or alone as ``only=["choices"]``
 CHOICES = {"dt 2e-7 s": {"dt": 2e-7}, "strain rate 0.5 /s": {"strain_rate": 0.5},
@@ -290,6 +293,10 @@ class StudyPlan:
     other_sizes: dict[str, list[Run]] = field(default_factory=dict)
     #: the reference runs of the packings again, each on a core cut from a wider packing
     cored: list[Run] = field(default_factory=list)
+    #: the strength draws of ``noise`` again with a change of no physical effect (a time
+    #: step twice as long, both below the critical one): how far the failure's path alone
+    #: moves a one-change comparison (small specimen)
+    path: list[Run] = field(default_factory=list)
 
 
 def _values(study: ThesisStudy, all_values: bool = True) -> list[float]:
@@ -342,6 +349,9 @@ def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
                      for label, ch in CHOICES.items()}
         p.cored = [add(make_run(size, k, {}, specimen="cored"))
                    for k in range(int(noise_seeds))]
+        if size != "thesis":  # cheap at this size only
+            p.path = [add(make_run(size, k, PATH_CHANGE, packing=1))
+                      for k in range(int(noise_seeds))]
         if size == "thesis":  # the small specimen's packings: the size effect (cheap,
             # so as many as the small page has)
             p.other_sizes = {"small": [add(make_run("small", k, {}))

@@ -11,7 +11,7 @@ import numpy as np
 
 from . import wall_layer
 from .report_format import pct
-from .studies import CHOICES, SIZES, StudyResults
+from .studies import CHOICES, PATH_CHANGE, SIZES, StudyResults
 from .study_notes import Note, reading
 from .thesis_data import thesis_reference
 
@@ -81,6 +81,7 @@ def gaps_section(res: StudyResults, fig_dir: Path | None, rel: str, note: Note |
                      f"E_c(0.4) {', '.join(f'{v:.1f}' for v in sec)} GPa",
                      f"+/- {100 * cov_f:.1f} %", f"+/- {100 * cov_e:.1f} %",
                      f"+/- {100 * cov_n:.1f} %"))
+    rows += _path_rows(res)
     rows += _size_rows(res, packs)
     wall = wall_layer.shifts(res)
     if wall:
@@ -309,6 +310,32 @@ def _size_effect(res: StudyResults, packs: list[dict]) -> list[tuple]:
         t_th = d_th / 4.0 * (1.0 - thesis_reference()["f_c"] / core)
         out.append((other, d1, d2, f1, f2, t, core, t_th, len(rows), len(packs)))
     return out
+
+
+def path_shifts(res: StudyResults) -> dict[str, np.ndarray]:
+    """Per metric, each strength draw's relative change under :data:`PATH_CHANGE` (a
+    change of no physical effect), where both runs of the draw are cached."""
+    pairs = [(res.rows[a], res.rows[b]) for a, b in zip(res.plan.noise, res.plan.path,
+                                                        strict=False)
+             if a in res.rows and b in res.rows]
+    return {k: np.array([b[k] / a[k] - 1.0 for a, b in pairs])
+            for k in ("f_c (MPa)", "E_c(0.4) (GPa)", "nu(0.4)")} if pairs else {}
+
+
+def _path_rows(res: StudyResults) -> list[tuple]:
+    """The failure's path as a row of the gap table: the scatter of a one-change
+    comparison whose change has no physical effect."""
+    sh = path_shifts(res)
+    if not sh or sh["f_c (MPa)"].size < 2:
+        return []
+    change = ", ".join(f"{k} = {v:g}" for k, v in PATH_CHANGE.items())
+    return [("the failure's path (a change of no physical effect)",
+             f"{change} against the reference on each of the {sh['f_c (MPa)'].size} "
+             "strength draws of packing 1 (both time steps below the critical one): f_c "
+             + ", ".join(pct(v) for v in sh["f_c (MPa)"]) + "; so a one-change, one-draw "
+             "comparison below about twice this scatter may be the path's, not the change's",
+             *(f"+/- {100 * np.std(sh[k], ddof=1):.1f} %"
+               for k in ("f_c (MPa)", "E_c(0.4) (GPa)", "nu(0.4)")))]
 
 
 def _size_rows(res: StudyResults, packs: list[dict]) -> list[tuple]:

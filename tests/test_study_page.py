@@ -24,9 +24,8 @@ PAGES = {"small": (ROOT / "docs" / "thesis-studies.md",
          "thesis": (ROOT / "docs" / "thesis-studies-thesis-size.md",
                     "dem studies --size thesis --noise-seeds 2 --cache docs/studies/records "
                     "--out docs", {"noise_seeds": 2})}
-#: the pages whose every run has its committed record (the thesis-size page's records are
-#: committed as they are made; its page joins this list once they are all there)
-RECORDED = ["small"]
+#: the pages whose every run has its committed record
+RECORDED = ["small", "thesis"]
 DATE = re.compile(r"page written \d{4}-\d{2}-\d{2}")  # of the writing, not of the runs
 
 

@@ -9,8 +9,9 @@ specimens: ``dem studies --cache DIR`` packs them), bonds it at each eta of the 
 (TBBM, lambda 1, the reference material), and prints one JSON line per eta: bonds per
 particle, the affine Poisson's ratio and Young's modulus along the axis, and the measured
 ones from the study's run records (plate travel and the middle-third gauge). The estimate
-is :mod:`dem.lab.affine_estimate`'s, with the TBBM's own ``k_ax = E A / L`` and
-``k_1 = 12 E I / ((1 + phi) L^3)``.
+is :mod:`dem.lab.affine_estimate`'s, on the bonds of the study's own compression test
+(:class:`dem.lab.CompressionTest` of the run's material), with the stiffnesses its TBBM
+set up: ``k_ax = E A / L`` and ``k_1 = 12 E I / ((1 + phi) L^3)``.
 """
 
 from __future__ import annotations
@@ -22,8 +23,7 @@ import numpy as np
 
 
 def main(argv=None) -> int:
-    from dem.bonding import bond_pairs
-    from dem.contacts.timoshenko import TimoshenkoBond, stiffness_scalars
+    from dem.lab import CompressionTest
     from dem.lab.affine_estimate import affine_stiffness, axial_moduli
     from dem.lab.studies import SIZES, cached_results, default_cache, make_run, run_specimen
 
@@ -46,12 +46,8 @@ def main(argv=None) -> int:
     for runs in res.plan.by_study["eta"]:
         run = runs[0]
         eta = float(dict(run.changes).get("eta", study.reference_value))
-        mat = run.material()
-        law = TimoshenkoBond.from_material(mat)
-        i, j = bond_pairs(spec.positions, spec.radii, eta)
-        L = np.linalg.norm(spec.positions[j] - spec.positions[i], axis=1)
-        rb = mat.lam * np.minimum(spec.radii[i], spec.radii[j])
-        k, _ = stiffness_scalars(mat.E_b, mat.nu_b, rb, L, law.shear_factor)
+        bonds = CompressionTest(spec, run.material()).bonds  # the run's bonds, set up
+        i, j, k = bonds.i, bonds.j, bonds.k
         E, nu = axial_moduli(affine_stiffness(spec.positions, i, j, k[:, 0], k[:, 2], volume))
         row = res.rows.get(run, {})
         got = {name: (None if row.get(key) is None else round(row[key], 4))

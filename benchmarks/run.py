@@ -27,6 +27,9 @@ compress_accuracy  run time against error of the compression test (time step, fo
 packing    collective rearrangement now against before: 50, 100, 200 mm cylinders, statistics
 large      the 200 x 400 mm cylinder end to end (pack, bond, crush to 0.8 f_c after the
            peak) beside the thesis-size one: wall time, memory, bulk properties
+case_g     case G's tables as ``dem compress --seeds 5``, ``--full --seeds 5`` and
+           ``--bond-models tbbm,edem,parallel_bond`` write them (the tables README and
+           docs/lab.md quote)
 """
 
 from __future__ import annotations
@@ -44,6 +47,7 @@ import numba
 import numpy as np
 
 import dem
+from benchmarks.case_g import bench_case_g
 from benchmarks.figures import write_figures
 from benchmarks.large import bench_large
 from benchmarks.packing import bench_packing
@@ -723,7 +727,7 @@ SECTIONS = {"kernel": bench_kernel, "vector_width": bench_vector_width,
             "skip": bench_skip, "accuracy": bench_accuracy, "stability": bench_stability,
             "energy": bench_energy, "compress": bench_compress,
             "reference": bench_reference, "compress_accuracy": bench_compress_accuracy,
-            "packing": bench_packing, "large": bench_large}
+            "packing": bench_packing, "large": bench_large, "case_g": bench_case_g}
 
 
 # ----------------------------------------------------------------------------- report

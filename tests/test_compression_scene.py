@@ -126,7 +126,16 @@ def test_case_g_seeds_redraw_strengths_on_one_packing(specimen, tmp_path):
     k = a.stress.size // 4
     assert np.isclose(a.stress[k], b.stress[k], rtol=0.05)
     assert any("strength seed(s) on one packing" in line for line in lines)
-    assert (tmp_path / "bulk_properties.csv").exists()
+    # the table file: one row per seed, as read back, and its markdown rendering
+    from dem.lab.seed_tables import read_rows, seeds_table
+
+    rows = read_rows(tmp_path / "bulk_properties.csv")
+    assert [r["seed"] for r in rows] == [0, 1]
+    assert rows[1]["f_c (MPa)"] == pytest.approx(b.bulk.f_c / 1e6, rel=1e-5)
+    assert rows[0]["failure plane (deg)"] == pytest.approx(a.failure_plane()[1], rel=1e-5,
+                                                           nan_ok=True)
+    md = (tmp_path / "bulk_properties.md").read_text().splitlines()
+    assert md == seeds_table(rows) and len(md) == 2 + 2 + 2
 
 
 def test_legacy_bond_model_compression(specimen):

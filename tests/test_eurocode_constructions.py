@@ -91,3 +91,20 @@ def test_plots_are_written(tmp_path):
         assert p.stat().st_size > 10_000
     with pytest.raises(InputError, match="points"):
         plot_stiffness_strength([(32e6, -1.0)], tmp_path / "bad.png")
+
+
+def test_the_figure_uses_the_bulk_values_given(tmp_path, monkeypatch):
+    """A run record's curve is decimated: the figure is built from the record's own bulk
+    values when they are given, and measures them on the curve otherwise."""
+    import dem.lab.eurocode as ec
+
+    eps, sig = _curve()
+    seen = []
+    real = ec.constructions
+    monkeypatch.setattr(ec, "constructions", lambda *a: seen.append(a) or real(*a))
+    ec.plot_eurocode_comparison(eps, sig, tmp_path / "a.png")
+    ec.plot_eurocode_comparison(eps, sig, tmp_path / "b.png", bulk=(33e6, 0.0017, 22e9))
+    assert seen[0] == pytest.approx((32e6, 0.0016, seen[0][2]), rel=2e-3)
+    assert seen[1] == (33e6, 0.0017, 22e9)
+    with pytest.raises(InputError, match="bulk eps_c"):
+        ec.plot_eurocode_comparison(eps, sig, tmp_path / "c.png", bulk=(33e6, 0.0, 22e9))

@@ -51,6 +51,22 @@ class BondModelComparison:
         return "\n".join(lines)
 
 
+def markdown_table(rows) -> list[str]:
+    """Markdown lines of the comparison's rows (dicts with :data:`COLUMNS`, as
+    ``bond_models.csv`` holds them)."""
+    lines = ["| model | f_c (MPa) | eps_c | E_c(0.4) (GPa) | nu(0.4) | broken: compression / "
+             "tension / shear | residual (MPa) | dt (s) | steps | wall (s) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        broken = " / ".join(f"{int(r[k]):,}" for k in ("broken_compression",
+                                                       "broken_tension", "broken_shear"))
+        lines.append(f"| {r['model']} | {float(r['f_c_MPa']):.2f} | {float(r['eps_c']):.5f} | "
+                     f"{float(r['E_c04_GPa']):.2f} | {float(r['nu04']):.3f} | {broken} | "
+                     f"{float(r['residual_MPa']):.2f} | {float(r['dt_s']):.1e} | "
+                     f"{int(r['steps']):,} | {float(r['wall_s']):.1f} |")
+    return lines
+
+
 def model_test(specimen, material: BondedMaterial, model: str) -> CompressionTest:
     """The compression test of ``specimen`` with bond model ``model``, its step the
     material's ``dt`` or 0.8 of the critical step, whichever is smaller."""

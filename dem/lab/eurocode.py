@@ -26,6 +26,7 @@ labelled in the plots (:func:`constructions`):
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -228,12 +229,20 @@ def plot_normalised(results: Sequence, path: str | Path, *, labels: Sequence[str
 
 
 def plot_eurocode_comparison(strain, stress, path: str | Path, *, label: str = "DEM",
-                             title: str = "DEM against Eurocode 2 (thesis Figure 4.15)"
-                             ) -> Path:
+                             title: str = "DEM against Eurocode 2 (thesis Figure 4.15)",
+                             bulk: tuple[float, float, float] | None = None) -> Path:
     """Thesis Figure 4.15: the DEM stress-strain curve (Pa, contraction positive) with the
     three EC2 curves of :func:`constructions` through its peak, each labelled with its
-    ``k`` and modulus, and the DEM's secant at 0.4 f_c against the thesis' ``E_cm``."""
+    ``k`` and modulus, and the DEM's secant at 0.4 f_c against the thesis' ``E_cm``.
+
+    ``bulk``, ``(f_c Pa, eps_c, E_c(0.4) Pa)``, gives the curve's bulk properties where
+    they were measured on a finer curve than the one drawn (a run record's decimated
+    curve); without it they are measured on ``strain`` and ``stress``."""
     eps, sig, b = _dem_curve(strain, stress)
+    if bulk is not None:
+        fc, ec, E = (float(v) for v in bulk)
+        b = replace(b, f_c=check_positive("bulk f_c", fc),
+                    eps_c=check_positive("bulk eps_c", ec), E_c04=check_positive("bulk E_c04", E))
     c = constructions(b.f_c, b.eps_c, b.E_c04)
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.6))

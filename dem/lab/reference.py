@@ -10,6 +10,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from ..io.files import write_text_atomic
 from .compression import CompressionTest
 from .diagnostics import OrientationAtPeak, format_table_4_7
 from .eurocode import (
@@ -21,13 +22,10 @@ from .eurocode import (
 from .measures import summarise
 from .parameters import BondedMaterial
 from .result import CompressionResult
+from .seed_tables import TABLE_4_6, read_rows, seeds_table
 from .specimens import reference_cylinder, small_cylinder
 from .stopping import StopCriteria
 from .warmup import crush_kernels_meanwhile
-
-#: thesis Table 4.6: mean of five seeds and CoV (%)
-TABLE_4_6 = {"f_c (MPa)": (30.95, 1.28), "eps_c": (0.001248, 1.61),
-             "E_c(0.4) (GPa)": (28.46, 0.12), "nu(0.4)": (0.1959, 0.67)}
 
 
 def default_cache() -> Path:
@@ -91,11 +89,15 @@ def case_g(*, full: bool = False, seeds: int = 1, out: str | Path = "runs/compre
     with open(out / "bulk_properties.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         keys = list(rows[0].table_row())
-        w.writerow(["seed", *keys, "particles", "bonds", "steps", "wall_s"])
+        w.writerow(["seed", *keys, "failure plane (deg)", "particles", "bonds", "steps",
+                    "wall_s"])
         for k, (r, res) in enumerate(zip(rows, results)):
             i = res.info
-            w.writerow([k, *(f"{v:.6g}" for v in r.table_row().values()), i["particles"],
-                        i["bonds"], i["steps"], f"{i['wall_s']:.1f}"])
+            w.writerow([k, *(f"{v:.6g}" for v in r.table_row().values()),
+                        f"{res.failure_plane()[1]:.6g}", i["particles"], i["bonds"],
+                        i["steps"], f"{i['wall_s']:.1f}"])
+    table = seeds_table(read_rows(out / "bulk_properties.csv"))
+    write_text_atomic(out / "bulk_properties.md", "\n".join(table) + "\n")
     log(table_beside_thesis(rows, full, specimen.n))
     log(f"outputs in {out}/ ({time.perf_counter() - t0:.0f} s in all)")
     return results

@@ -107,7 +107,9 @@ def reference_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list
                                  1e6 * np.asarray(ref["curve_stress_MPa"], float),
                                  fig_dir / name, label="ours, reference run",
                                  title="Thesis Fig 4.15: the reference run against "
-                                       "Eurocode 2")
+                                       "Eurocode 2",
+                                 bulk=(1e6 * ref["f_c (MPa)"], ref["eps_c"],
+                                       1e9 * ref["E_c(0.4) (GPa)"]))
     lines = ["## 4.2 The reference run against Table 4.7 and Eurocode 2 (Fig 4.15, Fig 5.47)",
              "",
              "Our reference run (packing 1, strength seed 0) and the thesis' run 3 against "

@@ -107,6 +107,20 @@ def test_plan_shares_the_reference_and_leaves_out_the_expensive_values():
     assert set(p.choices) == set(studies.CHOICES) and p.fabric
     assert dict(p.choices["incremental TBBM (the thesis' scheme)"][0].changes) == {
         "formulation": "incremental"}
+    # each choice on packing 1 with the first choice_draws strength draws of the
+    # scatter, paired with them (default one); with all five, the time step's runs are
+    # the failure path's
+    assert [len(v) for v in p.choices.values()] == [1] * len(studies.CHOICES)
+    assert p.choices["no plate friction"][0].seed == 0
+    five = studies.plan(size="small", choice_draws=studies.NOISE_SEEDS)
+    inc = five.choices["incremental TBBM (the thesis' scheme)"]
+    assert [(r.seed, r.packing) for r in inc] == [(k, 1) for k in range(studies.NOISE_SEEDS)]
+    assert [(r.seed, r.packing) for r in five.noise] == [(r.seed, r.packing) for r in inc]
+    assert five.choices["dt 2e-7 s"] == five.path
+    assert len(five.runs) == len(p.runs) + (len(studies.CHOICES) - 1) * (
+        studies.NOISE_SEEDS - 1)
+    with pytest.raises(InputError, match="choice_draws = 6: must be 1 to noise_seeds"):
+        studies.plan(size="small", choice_draws=6)
     cal = studies.calibration_studies()["cal_S_T_34.2"]
     ch = studies.material_changes(cal, 90.0)
     assert (ch["S_T"], ch["S_S"], ch["S_C"], ch["E_b"], ch["eta"]) == (90e6, 90e6, 450e6,
@@ -290,6 +304,9 @@ def test_cli_names_the_bad_input_without_a_traceback(capsys, tmp_path):
     assert "dem studies: unknown study 'S_X'" in err and "Traceback" not in err
     assert main(["studies", "--seeds", "0"]) == 2
     assert "seeds = 0" in capsys.readouterr().err
+    assert main(["studies", "--choice-draws", "6"]) == 2
+    err = capsys.readouterr().err
+    assert "choice-draws = 6" in err and "Traceback" not in err
     assert main(["studies", "--list"]) == 0
     out = capsys.readouterr().out
     assert "S_T" in out and "Figs 5.16" in out and "strain rate" not in out.splitlines()[0]
@@ -331,3 +348,19 @@ text = "the bulk strength increases slightly"
 """)
     with pytest.raises(InputError, match=match):
         thesis_studies(path)
+
+
+def test_paired_changes_pair_each_run_with_its_own_draw():
+    """A run's change is taken against the reference run of its own packing and strength
+    draw; a pair with a run missing, or without the metric, is left out."""
+    p = studies.plan(["choices"], "small", noise_seeds=3, choice_draws=3)
+    runs = p.choices["no plate friction"]
+    rows = {p.noise[0]: {"f_c (MPa)": 30.0}, p.noise[1]: {"f_c (MPa)": 32.0},
+            p.noise[2]: {"f_c (MPa)": 31.0},
+            runs[0]: {"f_c (MPa)": 33.0}, runs[1]: {"f_c (MPa)": 32.0},
+            runs[2]: {"unstable": "NaN"}}
+    res = studies.StudyResults(p, rows, "x")
+    got = res.paired_changes(runs, "f_c (MPa)")
+    assert got == pytest.approx([0.1, 0.0], abs=1e-15)
+    assert res.paired_changes(runs[::-1], "f_c (MPa)") == pytest.approx([0.0, 0.1], abs=1e-15)
+    assert res.paired_changes(runs, "nu(0.4)").size == 0

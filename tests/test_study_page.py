@@ -20,7 +20,8 @@ ROOT = Path(__file__).resolve().parents[1]
 RECORDS = ROOT / "docs" / "studies" / "records"
 #: each size's page, the command its header names and the reference runs it was made with
 PAGES = {"small": (ROOT / "docs" / "thesis-studies.md",
-                   "dem studies --cache docs/studies/records --out docs", {}),
+                   "dem studies --choice-draws 5 --cache docs/studies/records --out docs",
+                   {"choice_draws": 5}),
          "thesis": (ROOT / "docs" / "thesis-studies-thesis-size.md",
                     "dem studies --size thesis --noise-seeds 2 --cache docs/studies/records "
                     "--out docs", {"noise_seeds": 2})}
@@ -95,7 +96,7 @@ def test_the_reference_section_reads_as_the_thesis_built_its_checks():
     from dem.lab.studies import make_run
 
     page = PAGES["small"][0].read_text()
-    res = cached_results("small", cache=RECORDS)
+    res = cached_results("small", cache=RECORDS, **PAGES["small"][2])
     ref = res.rows[make_run("small", 0, {})]
     fc, ec = ref["f_c (MPa)"], ref["E_c(0.4) (GPa)"]
     assert float(_row(page, "f_c (MPa)")[1]) == pytest.approx(fc, abs=0.006)
@@ -126,7 +127,7 @@ def test_the_page_reads_the_records_as_it_says():
     from dem.lab.studies import make_run
 
     page = PAGES["small"][0].read_text()
-    res = cached_results("small", cache=RECORDS)
+    res = cached_results("small", cache=RECORDS, **PAGES["small"][2])
     f = {e: res.rows[make_run("small", 0, {"E_b": e * 1e9} if e != 35 else {})]["f_c (MPa)"]
          for e in (35, 80)}
     ours = f[80] / f[35] - 1
@@ -159,7 +160,7 @@ def test_the_failure_path_row_is_the_paired_draws():
     from dem.lab.studies import make_run
 
     page = PAGES["small"][0].read_text()
-    res = cached_results("small", cache=RECORDS)
+    res = cached_results("small", cache=RECORDS, **PAGES["small"][2])
     shifts = [res.rows[make_run("small", k, {"dt": 2e-7}, packing=1)]["f_c (MPa)"]
               / res.rows[make_run("small", k, {}, packing=1)]["f_c (MPa)"] - 1
               for k in range(5)]
@@ -167,3 +168,17 @@ def test_the_failure_path_row_is_the_paired_draws():
     assert ", ".join(f"{100 * v:+.1f} %" for v in shifts) in row[1]
     assert row[2] == f"+/- {100 * np.std(shifts, ddof=1):.1f} %"
     assert min(shifts) < -0.05  # one draw's path moves f_c by more than 5 %
+
+
+def test_values_run_lists_only_the_runs_that_finished(tmp_path):
+    """"Values run" names the values with a finished run; a value whose runs went unstable
+    and one not yet run are named as such, not listed as run."""
+    from dem.lab.studies import make_run
+
+    res = cached_results("small", cache=RECORDS, **PAGES["small"][2])
+    res.rows[make_run("small", 0, {"strain_rate": 10.0})] = {"unstable": "NaN at step 9"}
+    del res.rows[make_run("small", 0, {"strain_rate": 0.1})]
+    page = write_report(res, tmp_path, command=PAGES["small"][1], figures=False).read_text()
+    rate = next(x for x in page.splitlines() if x.startswith("Thesis: Figs 5.57"))
+    assert "Values run: 1 (1/s)" in rate
+    assert "; went unstable at 10; planned but not yet run 0.1; the thesis' 0.01 not" in rate

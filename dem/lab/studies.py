@@ -287,6 +287,8 @@ class StudyPlan:
     by_study: dict[str, list[list[Run]]] = field(default_factory=dict)
     noise: list[Run] = field(default_factory=list)
     packings: list[Run] = field(default_factory=list)
+    #: each model choice of :data:`CHOICES` on packing 1 with the first strength draws
+    #: of ``noise`` (``choice_draws`` of them), each paired with its own reference run
     choices: dict[str, list[Run]] = field(default_factory=dict)
     fabric: bool = False  # Table 4.2's three specimens' bond counts (Figs 4.8-4.9)
     #: the reference runs of the other sizes' packings (the size effect of the gap page)
@@ -308,13 +310,19 @@ def _values(study: ThesisStudy, all_values: bool = True) -> list[float]:
 
 
 def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
-         noise_seeds: int = NOISE_SEEDS, all_values: bool = False) -> StudyPlan:
+         noise_seeds: int = NOISE_SEEDS, all_values: bool = False,
+         choice_draws: int = 1) -> StudyPlan:
     """The runs of the studies ``only`` (ids; default all runnable ones at ``size``);
-    the values of :data:`EXPENSIVE` only with ``all_values``."""
+    the values of :data:`EXPENSIVE` only with ``all_values``; each model choice on the
+    first ``choice_draws`` strength draws of the scatter (1 to ``noise_seeds``), each
+    paired with its own reference run."""
     if size not in SIZES:
         raise InputError(f"size = {size!r} is not one of {tuple(SIZES)}")
     if int(seeds) < 1 or int(noise_seeds) < 1:
         raise InputError("seeds and noise_seeds must be >= 1")
+    if not 1 <= int(choice_draws) <= int(noise_seeds):
+        raise InputError(f"choice_draws = {choice_draws}: must be 1 to noise_seeds "
+                         f"({noise_seeds}), the strength draws it is paired with")
     all_studies = {**thesis_studies(), **calibration_studies()}
     runnable = {k: s for k, s in thesis_studies().items() if s.runnable}
     explicit = list(only) if only else []
@@ -344,8 +352,9 @@ def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
     # strength draws on the one packing; and, for scale, packings and draws together
     p.noise = [add(make_run(size, k, {}, packing=1)) for k in range(int(noise_seeds))]
     p.packings = [add(make_run(size, k, {})) for k in range(int(noise_seeds))]
-    if with_choices:
-        p.choices = {label: [add(make_run(size, k, ch)) for k in range(p.seeds)]
+    if with_choices:  # each choice paired with the first choice_draws noise draws
+        p.choices = {label: [add(make_run(size, k, ch, packing=1))
+                             for k in range(int(choice_draws))]
                      for label, ch in CHOICES.items()}
         p.cored = [add(make_run(size, k, {}, specimen="cored"))
                    for k in range(int(noise_seeds))]
@@ -372,7 +381,7 @@ def default_cache() -> Path:
 
 def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds: int = 1,
                 noise_seeds: int = NOISE_SEEDS, all_values: bool = False,
-                rerun_stale: bool = False, report_only: bool = False,
+                choice_draws: int = 1, rerun_stale: bool = False, report_only: bool = False,
                 cache: str | Path | None = None,
                 processes: int | None = None, scheduler=None,
                 log: Callable[[str], None] | None = print) -> StudyResults:
@@ -383,7 +392,7 @@ def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds
     ``report_only`` runs nothing and returns what the cache holds."""
     from ..sweep import run_sweep
 
-    p = plan(only, size, seeds, noise_seeds, all_values)
+    p = plan(only, size, seeds, noise_seeds, all_values, choice_draws)
     cache = Path(cache or default_cache())
     code = code_hash()
     rows, todo, stale = _cached(p, cache, code, rerun_stale)
@@ -462,13 +471,14 @@ def specimen_wall_profile(run: Run, cache: str | Path) -> WallProfile | None:
 
 
 def cached_results(size: str = "small", *, seeds: int = 1, noise_seeds: int = NOISE_SEEDS,
-                   all_values: bool = False, cache: str | Path | None = None
-                   ) -> StudyResults:
+                   all_values: bool = False, choice_draws: int = 1,
+                   cache: str | Path | None = None) -> StudyResults:
     """Every study at ``size`` as far as the cache holds it, for the page: a study with
     no cached run is left out of the plan and named in ``missing``, so a page written
     after ``--only X`` still carries every study run before."""
     res = run_studies(None, size, seeds=seeds, noise_seeds=noise_seeds,
-                      all_values=all_values, report_only=True, cache=cache, log=None)
+                      all_values=all_values, choice_draws=choice_draws, report_only=True,
+                      cache=cache, log=None)
     p = res.plan
     have = {sid for sid, runs in p.by_study.items()
             if any(r in res.rows for value in runs for r in value)}
@@ -515,9 +525,10 @@ def _status(p: StudyPlan, todo: list[Run], stale: int) -> str:
 
 def plan_status(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
                 noise_seeds: int = NOISE_SEEDS, cache: str | Path | None = None,
-                all_values: bool = False, rerun_stale: bool = False) -> str:
+                all_values: bool = False, rerun_stale: bool = False,
+                choice_draws: int = 1) -> str:
     """One line: how many runs the studies need and how many are cached already."""
-    p = plan(only, size, seeds, noise_seeds, all_values)
+    p = plan(only, size, seeds, noise_seeds, all_values, choice_draws)
     _, todo, stale = _cached(p, Path(cache or default_cache()), code_hash(), rerun_stale)
     return _status(p, todo, stale)
 
@@ -549,6 +560,18 @@ class StudyResults:
             return float("nan"), float("nan")
         m = float(np.mean(v))
         return m, float(np.std(v, ddof=1) / abs(m)) if v.size > 1 and m else float("nan")
+
+    def paired_changes(self, runs: Iterable[Run], metric: str) -> np.ndarray:
+        """Each run's relative change of ``metric`` against the reference run of its own
+        packing and strength draw (the run with no change), where both are cached and
+        have it; in the order of ``runs``."""
+        out = []
+        for r in runs:
+            ref = Run(r.size, r.seed, (), r.packing, r.specimen)
+            a, b = self.rows.get(ref), self.rows.get(r)
+            if a and b and metric in a and metric in b:
+                out.append(b[metric] / a[metric] - 1.0)
+        return np.array(out, float)
 
     def series(self, study_id: str, metric: str, valid_only: bool = True
                ) -> tuple[np.ndarray, np.ndarray]:

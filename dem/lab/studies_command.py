@@ -2,9 +2,10 @@
 
   dem studies                         every Chapter 5 study on the 50 x 100 mm specimen
   dem studies --only S_T,S_S          two studies
+  dem studies --choice-draws 5        each model choice on five strength draws, paired
   dem studies --size thesis           E_b, S_T, S_S, eta, lam and CoV at thesis size (hours)
   dem studies --list                  the studies, with the thesis' figures and tables
-  dem studies --cache docs/studies/records --out docs
+  dem studies --choice-draws 5 --cache docs/studies/records --out docs
                                       the committed page again, from its committed records
 
 Each run (one compression test) is cached in --cache as soon as it finishes, keyed by its
@@ -34,6 +35,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="packings and strength draws per value, 1-20")
     p.add_argument("--noise-seeds", type=int, default=NOISE_SEEDS, metavar="N",
                    help="reference runs that measure the scatter, 2-20")
+    p.add_argument("--choice-draws", type=int, default=1, metavar="N",
+                   help="strength draws each model choice runs on, each paired with its "
+                        "own reference run, 1 to --noise-seeds (the committed small page: "
+                        "5)")
     p.add_argument("--all-values", action="store_true",
                    help="also the values left out for their cost (strain rate 0.01 /s)")
     p.add_argument("--out", default="runs/studies", metavar="DIR",
@@ -61,6 +66,7 @@ def main(args: argparse.Namespace) -> int:
     try:
         check_range("seeds", args.seeds, 1, 20)
         check_range("noise-seeds", args.noise_seeds, 2, 20)
+        check_range("choice-draws", args.choice_draws, 1, args.noise_seeds)
         if args.processes is not None:
             check_range("processes", args.processes, 1, 256)
         from .studies import EXPENSIVE, THESIS_SIZE, cached_results, plan, run_studies
@@ -77,21 +83,25 @@ def main(args: argparse.Namespace) -> int:
                 print(f"left out without --all-values: {sid} = {vals}: {why}")
             return 0
         only = [s.strip() for s in args.only.split(",") if s.strip()] if args.only else None
-        plan(only, args.size, args.seeds, args.noise_seeds, args.all_values)  # checks first
+        plan(only, args.size, args.seeds, args.noise_seeds, args.all_values,
+             args.choice_draws)  # checks first
         t0 = time.perf_counter()
         res = run_studies(only, args.size, seeds=args.seeds, noise_seeds=args.noise_seeds,
-                          all_values=args.all_values, rerun_stale=args.rerun_stale,
+                          all_values=args.all_values, choice_draws=args.choice_draws,
+                          rerun_stale=args.rerun_stale,
                           report_only=args.report_only,
                           cache=args.cache,
                           processes=args.processes, scheduler=args.scheduler)
         cmd = ("dem studies" + (f" --size {args.size}" if args.size != "small" else "")
                + (f" --seeds {args.seeds}" if args.seeds != 1 else "")
                + (f" --noise-seeds {args.noise_seeds}" if args.noise_seeds != NOISE_SEEDS
-                  else "") + (f" --cache {args.cache}" if args.cache else ""))
+                  else "")
+               + (f" --choice-draws {args.choice_draws}" if args.choice_draws != 1 else "")
+               + (f" --cache {args.cache}" if args.cache else ""))
         # the page carries every study cached at this size, not only those just run
         shown = res if not only else cached_results(
             args.size, seeds=args.seeds, noise_seeds=args.noise_seeds,
-            all_values=args.all_values, cache=args.cache)
+            all_values=args.all_values, choice_draws=args.choice_draws, cache=args.cache)
         page = write_report(shown, args.out, command=cmd + " --out docs")
         print(f"studies: {len(res.rows)} runs in {time.perf_counter() - t0:.0f} s; "
               f"wrote {page} and its figures")

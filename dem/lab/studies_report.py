@@ -188,16 +188,24 @@ def _study_section(view: StudyView, fig_rel: str) -> tuple[list[str], dict]:
     lines = [f"## {s.section} {s.title} (`{s.id}`)", ""]
     refs = [f"Figs {', '.join(s.figures)}" if s.figures else "",
             f"Tables {', '.join(s.tables)}" if s.tables else ""]
-    run = [float(x) for x in view.xs]
-    left = [v for v in s.values if not np.any(np.isclose(run, v))]
+    planned = [float(x) for x in view.xs]
+    rows = view.res.run_rows(s.id)
+    run = [x for x, rs in zip(planned, rows, strict=True)
+           if any("unstable" not in r for r in rs)]
+    unstable = [x for x, rs in zip(planned, rows, strict=True)
+                if rs and all("unstable" in r for r in rs)]
+    missing = [x for x, rs in zip(planned, rows, strict=True) if not rs]
+    left = [v for v in s.values if not np.any(np.isclose(planned, v))]
     costly, why = EXPENSIVE.get(s.id, ((), ""))
-    note = ""
+    note = "".join(f"; {label} {', '.join(f'{v:g}' for v in vs)}"
+                   for label, vs in (("went unstable at", unstable),
+                                     ("planned but not yet run", missing)) if vs)
     if left:
-        note = f"; the thesis' {', '.join(f'{v:g}' for v in left)} not run"
+        note += f"; the thesis' {', '.join(f'{v:g}' for v in left)} not run"
         if all(np.any(np.isclose(costly, v)) for v in left):
             note += f" ({why}; `--all-values` runs it)"
     lines.append(f"Thesis: {'; '.join(r for r in refs if r)}. Values run: "
-                 f"{', '.join(f'{v:g}' for v in run)}{unit}, reference "
+                 f"{', '.join(f'{v:g}' for v in run) or 'none yet'}{unit}, reference "
                  f"{_fmt(s.reference_value)}{note}."
                  + (f" {s.values_note}" if s.values_note else ""))
     lines += ["", f"![{s.title}]({fig_rel})", ""]
@@ -369,33 +377,58 @@ def _ratio_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[st
     return lines + [""]
 
 
+def _change_cell(v: np.ndarray) -> str:
+    """A paired change: the one draw's, or the mean with the range over the draws."""
+    if v.size == 0:
+        return "-"
+    if v.size == 1:
+        return _pct(float(v[0]))
+    return f"{_pct(float(np.mean(v)))} ({_pct(float(v.min()))} to {_pct(float(v.max()))})"
+
+
 def _choices_section(res: StudyResults) -> list[str]:
-    """What moves f_c: each model choice against the reference run on the same packing
-    and strength draw (seed 0)."""
+    """What moves f_c: each model choice against the reference run of the same packing
+    and strength draw, over the draws the plan pairs it with; with several draws the
+    mean change, its range and a paired t-test of f_c's change."""
+    from scipy import stats
+
     if not res.plan.choices:
         return []
     ref = res.rows.get(res.plan.noise[0])
     if ref is None or "f_c (MPa)" not in ref:
         return []
     _, cov = res.noise("f_c (MPa)")
+    n = max(len(runs) for runs in res.plan.choices.values())
+    draws = ("strength draw (seed 0" if n == 1 else
+             f"{n} strength draws, each paired with its own reference run (seed 0")
     lines = ["## What moves f_c: model choices beside the thesis' studies", "",
-             "One change at a time from the reference run, on the same packing and strength "
-             f"draw (seed 0: f_c {ref['f_c (MPa)']:.2f} MPa, E_c(0.4) "
-             f"{ref['E_c(0.4) (GPa)']:.2f} GPa, eps_c {ref['eps_c']:.5f}, dt "
-             f"{ref['dt_s']:.0e} s). For scale: f_c varies by {100 * cov:.1f} % (CoV) between "
-             "strength draws on this packing.", "",
-             "| change | f_c (MPa) | change | E_c(0.4) (GPa) | change | eps_c | broken at f_c "
-             "(%) |", "|---|---|---|---|---|---|---|"]
+             f"One change at a time from the reference run, on packing 1 and the same {draws}: "
+             f"f_c {ref['f_c (MPa)']:.2f} MPa, E_c(0.4) {ref['E_c(0.4) (GPa)']:.2f} GPa, "
+             f"eps_c {ref['eps_c']:.5f}, dt {ref['dt_s']:.0e} s). For scale: f_c varies by "
+             f"{100 * cov:.1f} % (CoV) between strength draws on this packing."
+             + (" Each change cell is the mean over the draws with its range; p is the "
+                "two-sided paired t-test of f_c's change against none (the time step's "
+                "row is the failure's path alone: a change of no physical effect)."
+                if n > 1 else ""), "",
+             "| change | draws | f_c, seed 0 (MPa) | f_c change | p | E_c(0.4) change | "
+             "eps_c change | broken at f_c (%) |", "|---|---|---|---|---|---|---|---|"]
     for label, runs in res.plan.choices.items():
-        r = res.rows.get(runs[0])
-        if r is None or "f_c (MPa)" not in r:
-            lines.append(f"| {label} | " + ("unstable" if r else "not run") + " | | | | | |")
+        done = [res.rows[r] for r in runs if r in res.rows and "f_c (MPa)" in res.rows[r]]
+        first = res.rows.get(runs[0])
+        if not done:
+            lines.append(f"| {label} | 0 | " + ("unstable" if first else "not run")
+                         + " | | | | | |")
             continue
-        lines.append(f"| {label} | {r['f_c (MPa)']:.2f} | "
-                     f"{_pct(r['f_c (MPa)'] / ref['f_c (MPa)'] - 1)} | "
-                     f"{r['E_c(0.4) (GPa)']:.2f} | "
-                     f"{_pct(r['E_c(0.4) (GPa)'] / ref['E_c(0.4) (GPa)'] - 1)} | "
-                     f"{r['eps_c']:.5f} | {r['broken at f_c (%)']:.1f} |")
+        ch = {k: res.paired_changes(runs, k) for k in ("f_c (MPa)", "E_c(0.4) (GPa)",
+                                                      "eps_c")}
+        f = ch["f_c (MPa)"]
+        p = (f"{stats.ttest_1samp(f, 0.0).pvalue:.2g}" if f.size > 1 and np.std(f) > 0
+             else "-")
+        seed0 = f"{first['f_c (MPa)']:.2f}" if first and "f_c (MPa)" in first else "-"
+        broken = np.mean([r["broken at f_c (%)"] for r in done])
+        lines.append(f"| {label} | {f.size} | {seed0} | {_change_cell(f)} | {p} | "
+                     f"{_change_cell(ch['E_c(0.4) (GPa)'])} | {_change_cell(ch['eps_c'])} | "
+                     f"{broken:.1f} |")
     return lines + [""]
 
 

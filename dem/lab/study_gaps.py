@@ -11,7 +11,7 @@ import numpy as np
 
 from . import wall_layer
 from .report_format import pct
-from .studies import CHOICES, PATH_CHANGE, SIZES, StudyResults
+from .studies import PATH_CHANGE, SIZES, StudyResults
 from .study_notes import Note, reading
 from .thesis_data import thesis_reference
 
@@ -33,19 +33,10 @@ def chord_modulus(strain, stress_mpa, low: float = 0.1, high: float = 0.4) -> fl
     return (high - low) * fc / (at(high) - at(low)) / 1e3
 
 
-def _pair(res: StudyResults, run_a, run_b, key: str) -> float:
-    a, b = res.rows.get(run_a), res.rows.get(run_b)
-    if not a or not b or key not in a or key not in b:
-        return float("nan")
-    return a[key] / b[key] - 1.0
-
-
 def gaps_section(res: StudyResults, fig_dir: Path | None, rel: str, note: Note | None = None
                  ) -> list[str]:
     """The reference case against the thesis: each candidate cause of the gap, measured;
     ``note`` (the page's committed reading of it) closes the section."""
-    from .studies import make_run
-
     ref_run = res.plan.noise[0]
     ref = res.rows.get(ref_run)
     if not ref or "f_c (MPa)" not in ref:
@@ -103,21 +94,24 @@ def gaps_section(res: StudyResults, fig_dir: Path | None, rel: str, note: Note |
         rows.append(("bonds per particle", f"ours {bpp:.2f} against the thesis' "
                      f"{th.get('bonds_per_particle', 9.58):g}; the eta study's slope "
                      f"{slope:.2f} GPa per bond per particle", "-", pct(bpp_share), "-"))
-    moves = {}  # f_c's change under each model choice measured
+    moves = {}  # f_c's change under each model choice measured (mean over the draws)
     for label, choice, what, _ in GAP_CHOICES:
-        run = make_run(size, 0, CHOICES[choice])
-        if run in res.rows:
-            moves[label] = _pair(res, run, ref_run, fc)
-            rows.append((label, what, *(pct(_pair(res, run, ref_run, k))
-                                        for k in (fc, ec, nu))))
+        runs = res.plan.choices.get(choice, [])
+        ch = {k: res.paired_changes(runs, k) for k in (fc, ec, nu)}
+        if ch[fc].size:
+            moves[label] = float(np.mean(ch[fc]))
+            n = ch[fc].size
+            rows.append((label, what + (f", mean of {n} paired strength draws" if n > 1
+                                        else ", same packing and draw"),
+                         *(pct(float(np.mean(ch[k]))) for k in (fc, ec, nu))))
     lines = ["## The reference case against the thesis: the gap and its causes", "",
              f"Our reference run (packing 1, seed 0) gives f_c {ref[fc]:.2f} MPa, E_c(0.4) "
              f"{ref[ec]:.2f} GPa and nu(0.4) {ref[nu]:.3f} against the thesis' "
              f"{th.get('f_c'):g} MPa, {th.get('E_c'):g} GPa and {th.get('nu'):g} "
              f"({pct(ref[fc] / th['f_c'] - 1)}, {pct(ref[ec] / th['E_c'] - 1)} and "
              f"{pct(ref[nu] / th['nu'] - 1)}), on a {size} specimen. Each candidate cause, "
-             "measured on the same packing and draw where it is a model input (each cell: "
-             "how far it moves our value):", "",
+             "measured where it is a model input against the reference run of the same "
+             "packing and strength draw (each cell: how far it moves our value):", "",
              "| cause | measured as | f_c | E_c(0.4) | nu(0.4) |", "|---|---|---|---|---|"]
     lines += [f"| {a} | {b} | {c} | {d} | {e} |" for a, b, c, d, e in rows]
     if res.walls:
@@ -138,7 +132,7 @@ def gaps_section(res: StudyResults, fig_dir: Path | None, rel: str, note: Note |
 #: two depart from the thesis' stated inputs (Table 5.8's reference friction 1, its
 #: strengths a normal distribution truncated between zero and twice the mean)
 GAP_CHOICES = (
-    ("plate friction", "no plate friction", "mu_pg 0 against 1 (same packing and draw)",
+    ("plate friction", "no plate friction", "mu_pg 0 against 1",
      "no plate friction"),
     ("strength draw", "clipped (\"capped\") strength draw",
      "clipped instead of the truncated normal", "the clipped strength draw"),
@@ -152,7 +146,7 @@ GAP_CHOICES = (
      "contacts on the full overlap after a break against the overlap at bonding",
      "contacts on the full overlap after a break"),
     ("plate stiffness", "plates 10 times stiffer",
-     "E_g 2,000 against the thesis' 200 GPa (same packing and draw)",
+     "E_g 2,000 against the thesis' 200 GPa",
      "plates 10 times stiffer"))
 _NOT_THE_THESIS = ("plate friction", "strength draw")
 
@@ -315,11 +309,9 @@ def _size_effect(res: StudyResults, packs: list[dict]) -> list[tuple]:
 def path_shifts(res: StudyResults) -> dict[str, np.ndarray]:
     """Per metric, each strength draw's relative change under :data:`PATH_CHANGE` (a
     change of no physical effect), where both runs of the draw are cached."""
-    pairs = [(res.rows[a], res.rows[b]) for a, b in zip(res.plan.noise, res.plan.path,
-                                                        strict=False)
-             if a in res.rows and b in res.rows]
-    return {k: np.array([b[k] / a[k] - 1.0 for a, b in pairs])
-            for k in ("f_c (MPa)", "E_c(0.4) (GPa)", "nu(0.4)")} if pairs else {}
+    sh = {k: res.paired_changes(res.plan.path, k)
+          for k in ("f_c (MPa)", "E_c(0.4) (GPa)", "nu(0.4)")}
+    return sh if sh["f_c (MPa)"].size else {}
 
 
 def _path_rows(res: StudyResults) -> list[tuple]:

@@ -30,6 +30,8 @@ large      the 200 x 400 mm cylinder end to end (pack, bond, crush to 0.8 f_c af
 case_g     case G's tables as ``dem compress --seeds 5``, ``--full --seeds 5`` and
            ``--bond-models tbbm,edem,parallel_bond`` write them (the tables README and
            docs/lab.md quote)
+case_h     the calibration's table as ``python examples/calibration.py`` writes it
+frp        the FRP single-shear example's tables (quick and default block, sensitivity)
 """
 
 from __future__ import annotations
@@ -47,10 +49,10 @@ import numba
 import numpy as np
 
 import dem
-from benchmarks.case_g import bench_case_g
 from benchmarks.figures import write_figures
 from benchmarks.large import bench_large
 from benchmarks.packing import bench_packing
+from benchmarks.quoted import bench_case_g, bench_case_h, bench_frp
 from benchmarks.scenes import RADIUS, bonded_specimen, fcc_cylinder
 from dem.io.files import write_text_atomic
 
@@ -727,7 +729,8 @@ SECTIONS = {"kernel": bench_kernel, "vector_width": bench_vector_width,
             "skip": bench_skip, "accuracy": bench_accuracy, "stability": bench_stability,
             "energy": bench_energy, "compress": bench_compress,
             "reference": bench_reference, "compress_accuracy": bench_compress_accuracy,
-            "packing": bench_packing, "large": bench_large, "case_g": bench_case_g}
+            "packing": bench_packing, "large": bench_large, "case_g": bench_case_g,
+            "case_h": bench_case_h, "frp": bench_frp}
 
 
 # ----------------------------------------------------------------------------- report

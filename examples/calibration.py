@@ -6,7 +6,8 @@
 
 For each target f_c the Eurocode gives E_c and eps_c; E_b = c E_c and S_T from
 f_c = a S_T^2 + b S_T (interpolated in E_b) are chosen, the cylinder is crushed,
-and target against predicted is printed as Table 6.6 (thesis predictions beside).
+and target against predicted is printed as Table 6.6 (thesis predictions beside) and
+written to --out as calibration.csv and calibration.md (the table docs/lab.md quotes).
 The relations belong to a packing: ``--fit`` derives them on the specimen used.
 """
 
@@ -14,7 +15,14 @@ import argparse
 from pathlib import Path
 
 from dem.lab import small_cylinder
-from dem.lab.calibration import THESIS_RELATIONS, calibrate, fit_relations, format_table_6_6
+from dem.lab.calibration import (
+    THESIS_RELATIONS,
+    calibrate,
+    fit_relations,
+    flat_rows,
+    format_table_6_6,
+    markdown_table,
+)
 from dem.lab.parametric import write_table
 from dem.lab.reference import default_cache
 
@@ -36,6 +44,8 @@ if __name__ == "__main__":
     rows = calibrate(specimen, [t * 1e6 for t in a.targets], relations=rel,
                      processes=a.processes)
     print(format_table_6_6(rows))
-    flat = [{"target f_c (MPa)": r["target"]["f_c"] / 1e6, "E_b (GPa)": r["target"]["E_b"] / 1e9,
-             "S_T (MPa)": r["target"]["S_T"] / 1e6, **r["predicted"]} for r in rows]
+    flat = flat_rows(rows)
     print(f"table: {write_table(flat, Path(a.out) / 'calibration.csv')}")
+    md = Path(a.out) / "calibration.md"
+    md.write_text("\n".join(markdown_table(flat)) + "\n")
+    print(f"markdown: {md}")

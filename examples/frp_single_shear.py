@@ -310,7 +310,10 @@ def run(quick: bool = False, out: str | Path = "runs/frp_single_shear", *,
                "support_over_pull_at_peak": float(rows["support_N"][peak_i] / peak),
                "shares": shares, "shares_all": res.info["shares_all"],
                "onset_step": onset, "depth_profile": res.info["depth_profile"],
-               "wall_s": test.wall, "steps": int(sim.step_count)}
+               "wall_s": test.wall, "steps": int(sim.step_count),
+               "particles": res.info["particles"], "bonds": res.info["bonds"],
+               "geometry_mm": {k: 1e3 * getattr(geo, k) for k in
+                               ("length", "width", "height", "strip_width", "bonded")}}
     (out / "summary.json").write_text(json.dumps(summary, indent=1))
     np.savez(out / "broken_bonds.npz", **{f"{k}_failure": v for k, v in broken.items()},
              **{f"{k}_all": v for k, v in every.items()})
@@ -415,6 +418,57 @@ def sensitivity(quick: bool = True, out: str | Path = "runs/frp_single_shear") -
         w.writeheader()
         w.writerows(rows)
     return rows
+
+
+def markdown_runs(runs: dict[str, dict]) -> list[str]:
+    """Markdown lines: one column per run (label -> its ``summary.json``), the block, the
+    peak, Chen and Teng's load and where the failure broke bonds."""
+    def shares(s):
+        v = [100 * s["shares"][k] for k in ("concrete, top layer", "concrete, deeper",
+                                            "interface (adhesive)", "FRP")]
+        return f"{v[0]:.1f} / {v[1]:.1f} / {v[2]:.1f} / {v[3]:.0f} %"
+
+    def geometry(s):
+        g = s["geometry_mm"]
+        return (f"{g['length']:.0f} x {g['width']:.0f} x {g['height']:.0f}, "
+                f"{g['strip_width']:.0f}, {g['bonded']:.0f}")
+
+    def counts(s):
+        b = s["bonds"]
+        return f"{s['particles']:,}; {b['concrete']:,} / {b['adhesive']:,} / {b['frp']:,}"
+
+    items = [("block, strip width, bonded length (mm)", geometry),
+             ("particles; bonds concrete / adhesive / FRP", counts),
+             ("peak load (kN), slip there (mm)",
+              lambda s: f"{s['peak_kN']:.2f}, {s['slip_at_peak_mm']:.2f}"),
+             ("support reaction / pull at the peak",
+              lambda s: f"{s['support_over_pull_at_peak']:.3f}"),
+             ("Chen-Teng L_e (mm), beta_p, beta_L",
+              lambda s: f"{s['L_e_mm']:.1f}, {s['beta_p']:.3f}, {s['beta_L']:.3f}"),
+             ("Chen-Teng P_u (kN); ours / theirs",
+              lambda s: f"{s['chen_teng_kN']:.2f}; {s['ratio']:.2f}"),
+             ("broken in the failure: concrete within 10 mm of the top / deeper / "
+              "interface / FRP", shares),
+             ("steps", lambda s: f"{s['steps']:,}")]
+    lines = ["| | " + " | ".join(runs) + " |", "| --- |" + " --- |" * len(runs)]
+    for label, cell in items:
+        lines.append(f"| {label} | " + " | ".join(cell(s) for s in runs.values()) + " |")
+    return lines
+
+
+def markdown_sensitivity(rows: list[dict]) -> list[str]:
+    """Markdown lines of :func:`sensitivity`'s rows (or ``sensitivity.csv`` read back)."""
+    lines = ["| quick block, one change | peak (kN) | Chen-Teng (kN) | ours / theirs | G_f (N/mm) "
+             "| broken: top layer / deeper / interface |", "| --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        sh = [100 * float(r[f"share {k}"]) for k in ("concrete, top layer",
+                                                     "concrete, deeper",
+                                                     "interface (adhesive)")]
+        lines.append(f"| {r['variant']} | {float(r['peak_kN']):.2f} | "
+                     f"{float(r['chen_teng_kN']):.2f} | {float(r['ratio']):.2f} | "
+                     f"{float(r['G_f_N_per_mm']):.2f} | {sh[0]:.0f} / {sh[1]:.0f} / "
+                     f"{sh[2]:.1f} % |")
+    return lines
 
 
 def report(res: ShearResult) -> str:

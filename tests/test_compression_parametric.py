@@ -80,6 +80,13 @@ def test_calibration_reruns_until_both_targets_are_hit(monkeypatch, tmp_path):
         assert p["E_c(0.4) (GPa)"] == pytest.approx(t["E_c"] / 1e9, rel=0.01)
         assert 2 <= r["rounds"] <= 6
     assert calls[0] == 3 and all(c <= 3 for c in calls[1:])  # only the misses rerun
+    # the flat records (calibration.csv) and their table keep target, inputs and result
+    flat = C.flat_rows(rows)
+    assert [f["target f_c (MPa)"] for f in flat] == pytest.approx([10, 55, 100])
+    assert flat[1]["target E_c (GPa)"] == pytest.approx(rows[1]["target"]["E_c"] / 1e9)
+    assert flat[2]["runs"] == rows[2]["rounds"]
+    table = C.markdown_table(flat)
+    assert len(table) == 5 and table[3].startswith(f"| 55 | {flat[1]['E_b (GPa)']:.2f} |")
 
 
 def test_calibration_keeps_a_failed_run_and_rejects_bad_settings(monkeypatch, tmp_path):

@@ -1,6 +1,7 @@
-"""The case G tables README and docs/lab.md quote are the ones rendered from the rows the
-benchmarks' ``case_g`` section recorded (``python -m benchmarks.run --only case_g``, the
-commands a user runs), line for line; and the rendering itself against hand-made rows."""
+"""The case G and case H tables README and docs/lab.md quote are the ones rendered from the
+rows the benchmarks' ``case_g`` and ``case_h`` sections recorded (``python -m
+benchmarks.run --only case_g,case_h``, the commands a user runs), line for line; and the
+rendering itself against hand-made rows."""
 
 from __future__ import annotations
 
@@ -11,17 +12,22 @@ import numpy as np
 import pytest
 
 from dem.errors import InputError
+from dem.lab import calibration
 from dem.lab.compare import markdown_table
 from dem.lab.seed_tables import read_rows, seeds_table, summary_table
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.fixture(scope="module")
-def recorded() -> dict:
-    sec = json.loads((ROOT / "benchmarks" / "results.json").read_text())["sections"]["case_g"]
+def _section(name: str) -> dict:
+    sec = json.loads((ROOT / "benchmarks" / "results.json").read_text())["sections"][name]
     assert not sec["quick"]
     return sec["result"]
+
+
+@pytest.fixture(scope="module")
+def recorded() -> dict:
+    return _section("case_g")
 
 
 def _block(lines: list[str], text: str, where: str) -> None:
@@ -60,6 +66,48 @@ def test_docs_quote_the_recorded_tables(recorded):
     _block(markdown_table(recorded["bond_models"]), lab, "docs/lab.md, bond models")
     readme = (ROOT / "README.md").read_text()
     _block(summary_table(recorded["small"], recorded["thesis_size"]), readme, "README")
+
+
+def test_docs_quote_the_recorded_calibration():
+    rec = _section("case_h")
+    assert [c["command"] for c in rec["commands"]] == ["python examples/calibration.py"]
+    rows = rec["calibration"]
+    assert [r["target f_c (MPa)"] for r in rows] == [10, 55, 100]
+    assert all(r["status"] == "ok" for r in rows)
+    _block(calibration.markdown_table(rows), (ROOT / "docs" / "lab.md").read_text(),
+           "docs/lab.md, calibration")
+    fc = max(abs(r["f_c (MPa)"] / r["target f_c (MPa)"] - 1) for r in rows)
+    ec = max(abs(r["E_c(0.4) (GPa)"] / r["target E_c (GPa)"] - 1) for r in rows)
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    assert (f"f_c within {100 * fc:.1f} % and E_c(0.4) within {100 * ec:.1f} % of the 10, "
+            "55 and 100 MPa targets") in readme
+
+
+def test_docs_quote_the_recorded_frp_tables():
+    from _examples import load_example
+
+    ex = load_example("frp_single_shear")
+    rec = _section("frp")
+    assert [c["command"] for c in rec["commands"]] == [
+        "python examples/frp_single_shear.py --quick", "python examples/frp_single_shear.py",
+        "python examples/frp_single_shear.py --quick --sensitivity"]
+    lab = (ROOT / "docs" / "lab.md").read_text()
+    _block(ex.markdown_runs({"`--quick`": rec["quick"], "default": rec["default"]}), lab,
+           "docs/lab.md, FRP runs")
+    _block(ex.markdown_sensitivity(rec["sensitivity"]), lab, "docs/lab.md, FRP sensitivity")
+    # the sensitivity's unchanged row is the quick run itself
+    assert rec["sensitivity"][0]["peak_kN"] == pytest.approx(rec["quick"]["peak_kN"], rel=1e-5)
+
+
+def test_calibration_rows_render():
+    row = {"target f_c (MPa)": 55, "target E_c (GPa)": 38.8271, "target eps_c": 0.00241866,
+           "E_b (GPa)": 79.1912, "S_T (MPa)": 166.413, "f_c (MPa)": 54.83,
+           "E_c(0.4) (GPa)": 39.0, "eps_c": 0.00148, "nu(0.4)": 0.1921, "status": "ok"}
+    assert calibration.markdown_table([row])[2] == (
+        "| 55 | 79.19 | 166.41 | 54.83 (-0.3 %) | 39.00 (+0.4 %), 38.83 | 0.00148, 0.00242 "
+        "| 0.192 |")
+    failed = {**row, "status": "ValueError: unstable"}
+    assert "failed: ValueError: unstable" in calibration.markdown_table([failed])[2]
 
 
 def test_a_changed_record_changes_the_quoted_table(recorded):

@@ -193,6 +193,36 @@ def calibrate(specimen, targets_fc=(10e6, 55e6, 100e6), *, relations: Relations 
     return best
 
 
+def flat_rows(rows: list[dict]) -> list[dict]:
+    """:func:`calibrate`'s rows as flat records (thesis units): the target, the inputs
+    chosen, the runs made for it and the run's results (``calibration.csv``)."""
+    return [{"target f_c (MPa)": r["target"]["f_c"] / 1e6,
+             "target E_c (GPa)": r["target"]["E_c"] / 1e9,
+             "target eps_c": r["target"]["eps_c"], "E_b (GPa)": r["target"]["E_b"] / 1e9,
+             "S_T (MPa)": r["target"]["S_T"] / 1e6, "runs": r.get("rounds", 1),
+             **r["predicted"]} for r in rows]
+
+
+def markdown_table(flat: list[dict]) -> list[str]:
+    """Markdown lines of the calibrated targets (:func:`flat_rows`' records, or
+    ``calibration.csv`` read back): the inputs chosen and the results, each against its
+    target."""
+    lines = ["| target f_c (MPa) | E_b (GPa) | S_T (MPa) | f_c (MPa) | E_c(0.4) (GPa), target "
+             "| eps_c, target | nu(0.4) |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for r in flat:
+        t, ec = float(r["target f_c (MPa)"]), float(r["target E_c (GPa)"])
+        if r.get("status", "ok") != "ok":
+            lines.append(f"| {t:g} | {float(r['E_b (GPa)']):.2f} | {float(r['S_T (MPa)']):.2f} "
+                         f"| failed: {r['status']} | | | |")
+            continue
+        fc, e = float(r["f_c (MPa)"]), float(r["E_c(0.4) (GPa)"])
+        lines.append(f"| {t:g} | {float(r['E_b (GPa)']):.2f} | {float(r['S_T (MPa)']):.2f} | "
+                     f"{fc:.2f} ({100 * (fc / t - 1):+.1f} %) | {e:.2f} "
+                     f"({100 * (e / ec - 1):+.1f} %), {ec:.2f} | {float(r['eps_c']):.5f}, "
+                     f"{float(r['target eps_c']):.5f} | {float(r['nu(0.4)']):.3f} |")
+    return lines
+
+
 def format_table_6_6(rows: list[dict]) -> str:
     """Target against predicted, as thesis Table 6.6 (with the thesis' predictions)."""
     lines = [f"{'case':<5}{'parameter':<22}{'target':>9}{'predicted':>11}{'% error':>9}"

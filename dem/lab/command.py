@@ -1,13 +1,14 @@
 """Crush a bonded concrete cylinder between two steel plates (verification case G of
 the thesis) and print its strength, stiffness and Poisson ratio beside thesis Table 4.6.
 
-  dem compress                      50 x 100 mm specimen (2,519 particles), a few minutes
+  dem compress                      50 x 100 mm specimen (2,519 particles), under a minute
   dem compress --seeds 5            five strength seeds: mean and CoV
-  dem compress --full --seeds 5     the thesis-size 100 x 200 mm specimen (hours)
+  dem compress --full --seeds 5     the thesis-size 100 x 200 mm specimen (a quarter hour)
 
 Writes to --out: per seed the stress-strain curve (CSV, PNG), broken bonds, a damage
-slice, a summary (JSON), and for seed 0 a rerun recording (open it with 'rerun FILE').
-The specimen is packed once and kept in --cache.
+slice, a summary (JSON), and for seed 0 a rerun recording (open it with 'rerun FILE');
+over the seeds, bulk_properties.csv and the same table beside Table 4.6 as markdown
+(bulk_properties.md). The specimen is packed once and kept in --cache.
 """
 
 from __future__ import annotations

@@ -410,14 +410,18 @@ def _choices_section(res: StudyResults) -> list[str]:
                 "two-sided paired t-test of f_c's change against none (the time step's "
                 "row is the failure's path alone: a change of no physical effect)."
                 if n > 1 else ""), "",
-             "| change | draws | f_c, seed 0 (MPa) | f_c change | p | E_c(0.4) change | "
-             "eps_c change | broken at f_c (%) |", "|---|---|---|---|---|---|---|---|"]
+             *(["| change | draws | f_c, seed 0 (MPa) | f_c change | p | E_c(0.4) change | "
+                "eps_c change | broken at f_c (%) |", "|---|---|---|---|---|---|---|---|"]
+               if n > 1 else
+               ["| change | f_c (MPa) | f_c change | E_c(0.4) change | eps_c change | "
+                "broken at f_c (%) |", "|---|---|---|---|---|---|"])]
     for label, runs in res.plan.choices.items():
         done = [res.rows[r] for r in runs if r in res.rows and "f_c (MPa)" in res.rows[r]]
         first = res.rows.get(runs[0])
         if not done:
-            lines.append(f"| {label} | 0 | " + ("unstable" if first else "not run")
-                         + " | | | | | |")
+            lines.append(f"| {label} | " + ("0 | " if n > 1 else "")
+                         + ("unstable" if first else "not run")
+                         + (" | | | | | |" if n > 1 else " | | | | |"))
             continue
         ch = {k: res.paired_changes(runs, k) for k in ("f_c (MPa)", "E_c(0.4) (GPa)",
                                                       "eps_c")}
@@ -426,9 +430,10 @@ def _choices_section(res: StudyResults) -> list[str]:
              else "-")
         seed0 = f"{first['f_c (MPa)']:.2f}" if first and "f_c (MPa)" in first else "-"
         broken = np.mean([r["broken at f_c (%)"] for r in done])
-        lines.append(f"| {label} | {f.size} | {seed0} | {_change_cell(f)} | {p} | "
-                     f"{_change_cell(ch['E_c(0.4) (GPa)'])} | {_change_cell(ch['eps_c'])} | "
-                     f"{broken:.1f} |")
+        rest = (f"{_change_cell(ch['E_c(0.4) (GPa)'])} | {_change_cell(ch['eps_c'])} | "
+                f"{broken:.1f} |")
+        lines.append(f"| {label} | {f.size} | {seed0} | {_change_cell(f)} | {p} | {rest}"
+                     if n > 1 else f"| {label} | {seed0} | {_change_cell(f)} | {rest}")
     return lines + [""]
 
 

@@ -104,7 +104,11 @@ def test_the_figure_uses_the_bulk_values_given(tmp_path, monkeypatch):
     monkeypatch.setattr(ec, "constructions", lambda *a: seen.append(a) or real(*a))
     ec.plot_eurocode_comparison(eps, sig, tmp_path / "a.png")
     ec.plot_eurocode_comparison(eps, sig, tmp_path / "b.png", bulk=(33e6, 0.0017, 22e9))
-    assert seen[0] == pytest.approx((32e6, 0.0016, seen[0][2]), rel=2e-3)
+    from dem.lab.measures import bulk_properties
+
+    b = bulk_properties(eps, sig)
+    assert seen[0] == (b.f_c, b.eps_c, b.E_c04) and seen[0][:2] == pytest.approx(
+        (32e6, 0.0016), rel=2e-3)
     assert seen[1] == (33e6, 0.0017, 22e9)
     with pytest.raises(InputError, match="bulk eps_c"):
         ec.plot_eurocode_comparison(eps, sig, tmp_path / "c.png", bulk=(33e6, 0.0, 22e9))

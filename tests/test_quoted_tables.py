@@ -1,7 +1,7 @@
-"""The case G and case H tables README and docs/lab.md quote are the ones rendered from the
-rows the benchmarks' ``case_g`` and ``case_h`` sections recorded (``python -m
-benchmarks.run --only case_g,case_h``, the commands a user runs), line for line; and the
-rendering itself against hand-made rows."""
+"""The case G, case H and FRP tables README and docs/lab.md quote are the ones rendered
+from the rows the benchmarks' ``case_g``, ``case_h`` and ``frp`` sections recorded
+(``python -m benchmarks.run --only case_g,case_h,frp``, the commands a user runs), line
+for line; and the rendering itself against hand-made rows."""
 
 from __future__ import annotations
 
@@ -135,6 +135,8 @@ def test_the_tables_render_mean_cov_and_the_thesis():
     assert lines[5].startswith(f"| mean (CoV %) | 31.00 ({cov:.2f}) | 0.001500 (0.00) |")
     assert lines[6].startswith("| thesis, Table 4.6 | 30.95 (1.28) | 0.001248 (1.61) | "
                                "28.46 (0.12) | 0.196 (0.67) |")
+    one = seeds_table(rows[:1])  # one seed: no CoV to give
+    assert one[3].startswith("| mean (CoV %) | 30.00 (-) | 0.001500 (-) |")
     s = summary_table(rows, rows)
     assert s[2] == (f"| f_c (MPa) | 31.00 ({cov:.2f} %) | 31.00 ({cov:.2f} %), "
                     f"{100 * (31 / 30.95 - 1):+.1f} % | 30.95 (1.28 %) |")

@@ -364,3 +364,6 @@ def test_paired_changes_pair_each_run_with_its_own_draw():
     assert got == pytest.approx([0.1, 0.0], abs=1e-15)
     assert res.paired_changes(runs[::-1], "f_c (MPa)") == pytest.approx([0.0, 0.1], abs=1e-15)
     assert res.paired_changes(runs, "nu(0.4)").size == 0
+    rows[runs[1]]["eps_c"], rows[p.noise[1]]["eps_c"] = float("nan"), 0.0015
+    rows[runs[0]]["eps_c"], rows[p.noise[0]]["eps_c"] = 0.0016, 0.0015
+    assert [r for r, _ in res.paired(runs, "eps_c")] == [runs[0]]  # a NaN change left out

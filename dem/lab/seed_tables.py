@@ -46,6 +46,10 @@ def _mean_cov(rows: Sequence[Mapping[str, float]], key: str) -> tuple[float, flo
     return m, cov
 
 
+def _cov(c: float) -> str:
+    return f"{c:.2f}" if math.isfinite(c) else "-"
+
+
 def _plane(v: float) -> str:
     return "-" if not math.isfinite(v) else f"{v:.0f}"
 
@@ -64,10 +68,10 @@ def seeds_table(rows: Sequence[Mapping[str, float]]) -> list[str]:
     mc = {k: _mean_cov(rows, k) for k in COLUMNS}
     b = [mc[k][0] for k in ("broken at 0.4 f_c (%)", "broken at f_c (%)",
                             "broken at end (%)")]
-    lines.append(f"| mean (CoV %) | {mc['f_c (MPa)'][0]:.2f} ({mc['f_c (MPa)'][1]:.2f}) | "
-                 f"{mc['eps_c'][0]:.6f} ({mc['eps_c'][1]:.2f}) | "
-                 f"{mc['E_c(0.4) (GPa)'][0]:.2f} ({mc['E_c(0.4) (GPa)'][1]:.2f}) | "
-                 f"{mc['nu(0.4)'][0]:.3f} ({mc['nu(0.4)'][1]:.2f}) | "
+    lines.append(f"| mean (CoV %) | {mc['f_c (MPa)'][0]:.2f} ({_cov(mc['f_c (MPa)'][1])}) | "
+                 f"{mc['eps_c'][0]:.6f} ({_cov(mc['eps_c'][1])}) | "
+                 f"{mc['E_c(0.4) (GPa)'][0]:.2f} ({_cov(mc['E_c(0.4) (GPa)'][1])}) | "
+                 f"{mc['nu(0.4)'][0]:.3f} ({_cov(mc['nu(0.4)'][1])}) | "
                  f"{b[0]:.2f} / {b[1]:.1f} / {b[2]:.1f} | {mc['residual (MPa)'][0]:.1f} | "
                  f"{mc['tension share (%)'][0]:.1f} | |")
     t = TABLE_4_6
@@ -94,7 +98,7 @@ def summary_table(small: Sequence[Mapping[str, float]],
                             ("nu(0.4)", "nu(0.4)", ".3f")):
         (ms, cs), (mt, ct) = _mean_cov(small, key), _mean_cov(thesis_size, key)
         tm, tc = TABLE_4_6[key]
-        lines.append(f"| {label} | {ms:{fmt}} ({cs:.2f} %) | {mt:{fmt}} ({ct:.2f} %), "
+        lines.append(f"| {label} | {ms:{fmt}} ({_cov(cs)} %) | {mt:{fmt}} ({_cov(ct)} %), "
                      f"{_diff(mt, key)} | {tm:{fmt}} ({tc:.2f} %) |")
 
     def broken(rows):

@@ -561,17 +561,24 @@ class StudyResults:
         m = float(np.mean(v))
         return m, float(np.std(v, ddof=1) / abs(m)) if v.size > 1 and m else float("nan")
 
-    def paired_changes(self, runs: Iterable[Run], metric: str) -> np.ndarray:
-        """Each run's relative change of ``metric`` against the reference run of its own
-        packing and strength draw (the run with no change), where both are cached and
-        have it; in the order of ``runs``."""
+    def paired(self, runs: Iterable[Run], metric: str) -> list[tuple[Run, float]]:
+        """Each run with its relative change of ``metric`` against the reference run of
+        its own packing and strength draw (the run with no change), where both are cached
+        and give a finite change; in the order of ``runs``."""
         out = []
         for r in runs:
             ref = Run(r.size, r.seed, (), r.packing, r.specimen)
             a, b = self.rows.get(ref), self.rows.get(r)
             if a and b and metric in a and metric in b:
-                out.append(b[metric] / a[metric] - 1.0)
-        return np.array(out, float)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    change = np.float64(b[metric]) / np.float64(a[metric]) - 1.0
+                if np.isfinite(change):
+                    out.append((r, float(change)))
+        return out
+
+    def paired_changes(self, runs: Iterable[Run], metric: str) -> np.ndarray:
+        """The changes of :meth:`paired` alone."""
+        return np.array([c for _, c in self.paired(runs, metric)], float)
 
     def series(self, study_id: str, metric: str, valid_only: bool = True
                ) -> tuple[np.ndarray, np.ndarray]:

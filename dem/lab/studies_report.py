@@ -407,8 +407,10 @@ def _choices_section(res: StudyResults) -> list[str]:
              f"eps_c {ref['eps_c']:.5f}, dt {ref['dt_s']:.0e} s). For scale: f_c varies by "
              f"{100 * cov:.1f} % (CoV) between strength draws on this packing."
              + (" Each change cell is the mean over the draws with its range; p is the "
-                "two-sided paired t-test of f_c's change against none (the time step's "
-                "row is the failure's path alone: a change of no physical effect)."
+                "two-sided paired t-test of f_c's change against none, over the draws "
+                "whose pair finished (the draws column), and the broken bonds the mean "
+                "over the same draws (the time step's row is the failure's path alone: a "
+                "change of no physical effect)."
                 if n > 1 else ""), "",
              *(["| change | draws | f_c, seed 0 (MPa) | f_c change | p | E_c(0.4) change | "
                 "eps_c change | broken at f_c (%) |", "|---|---|---|---|---|---|---|---|"]
@@ -429,7 +431,8 @@ def _choices_section(res: StudyResults) -> list[str]:
         p = (f"{stats.ttest_1samp(f, 0.0).pvalue:.2g}" if f.size > 1 and np.std(f) > 0
              else "-")
         seed0 = f"{first['f_c (MPa)']:.2f}" if first and "f_c (MPa)" in first else "-"
-        broken = np.mean([r["broken at f_c (%)"] for r in done])
+        broken = np.mean([res.rows[r]["broken at f_c (%)"]
+                          for r, _ in res.paired(runs, "f_c (MPa)")] or [np.nan])
         rest = (f"{_change_cell(ch['E_c(0.4) (GPa)'])} | {_change_cell(ch['eps_c'])} | "
                 f"{broken:.1f} |")
         lines.append(f"| {label} | {f.size} | {seed0} | {_change_cell(f)} | {p} | {rest}"

@@ -90,11 +90,17 @@ def test_docs_quote_the_recorded_frp_tables():
     rec = _section("frp")
     assert [c["command"] for c in rec["commands"]] == [
         "python examples/frp_single_shear.py --quick", "python examples/frp_single_shear.py",
-        "python examples/frp_single_shear.py --quick --sensitivity"]
+        "python examples/frp_single_shear.py --quick --sensitivity",
+        "python examples/frp_single_shear.py --quick --speed 0.02",
+        "python examples/frp_single_shear.py --quick --speed 0.05"]
     lab = (ROOT / "docs" / "lab.md").read_text()
     _block(ex.markdown_runs({"`--quick`": rec["quick"], "default": rec["default"]}), lab,
            "docs/lab.md, FRP runs")
     _block(ex.markdown_sensitivity(rec["sensitivity"]), lab, "docs/lab.md, FRP sensitivity")
+    peaks = [rec[k]["peak_kN"] for k in ("quick_20_mm_s", "quick_50_mm_s", "quick")]
+    text = " ".join(lab.split())
+    assert (f"the quick block peaks at {peaks[0]:.2f}, {peaks[1]:.2f} and {peaks[2]:.2f} kN "
+            "at 20, 50 and 100 mm/s") in text
     # the sensitivity's unchanged row is the quick run itself
     assert rec["sensitivity"][0]["peak_kN"] == pytest.approx(rec["quick"]["peak_kN"], rel=1e-5)
 

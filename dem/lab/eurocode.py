@@ -35,6 +35,7 @@ from ..errors import InputError
 from ..io.figures import pyplot, save_figure
 from ..io.plots import eurocode2_curve, eurocode2_parameters
 from ..validation import check_positive
+from .thesis_data import thesis_reference
 
 CONVENTIONS = ("ec2", "thesis")
 CONSTRUCTIONS = ("thesis", "en1992", "dem")
@@ -42,7 +43,7 @@ CONSTRUCTIONS = ("thesis", "en1992", "dem")
 ACI_COEFFICIENT = 4.7e9  # Pa per sqrt(MPa)
 #: The thesis' own points: its reference (Table 4.6, mean of five seeds) and its lambda
 #: study (Table 5.10: lambda 0.25, 0.5, 0.75, 1.0, 1.2), as (f_c MPa, E_c(0.4) GPa).
-THESIS_REFERENCE = (30.95, 28.46)
+THESIS_REFERENCE = (thesis_reference()["f_c"], thesis_reference()["E_c"])
 THESIS_LAMBDA_STUDY = ((1.3, 1.2), (5.6, 5.9), (15.0, 14.9), (30.5, 28.5), (49.6, 42.4))
 
 

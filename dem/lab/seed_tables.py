@@ -15,10 +15,12 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .thesis_data import thesis_reference
 
-#: Table 4.6 (the thesis' five runs): mean and CoV (%)
-TABLE_4_6 = {"f_c (MPa)": (30.95, 1.28), "eps_c": (0.001248, 1.61),
-             "E_c(0.4) (GPa)": (28.46, 0.12), "nu(0.4)": (0.1959, 0.67)}
+_REF = thesis_reference()
+#: Table 4.6 (the thesis' five runs): mean and CoV (%), from the thesis' data file
+TABLE_4_6 = {label: (_REF[key], _REF[f"{key}_cov_pct"]) for label, key in (
+    ("f_c (MPa)", "f_c"), ("eps_c", "eps_c"), ("E_c(0.4) (GPa)", "E_c"), ("nu(0.4)", "nu"))}
 #: the thesis' broken shares, residual and failure mode (Section 4.6)
 THESIS_REST = ("3.7 / 16-18 / 35", "10", "almost all")
 

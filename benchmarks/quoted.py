@@ -8,7 +8,7 @@ fresh machine):
 - ``case_h``: ``python examples/calibration.py`` (the thesis relations, refined, for
   the 10, 55 and 100 MPa targets);
 - ``frp``: ``python examples/frp_single_shear.py`` on its quick and its default block,
-  and ``--quick --sensitivity``.
+  ``--quick --sensitivity``, and the quick block pulled at 20 and 50 mm/s.
 
 The rows they write (``bulk_properties.csv``, ``bond_models.csv``, ``calibration.csv``,
 ``summary.json``, ``sensitivity.csv``) go into the benchmarks' sections; README and
@@ -43,7 +43,11 @@ CASE_H = {"calibration": (["python", "examples/calibration.py"], "calibration.cs
 FRP = {"quick": (["python", "examples/frp_single_shear.py", "--quick"], "summary.json"),
        "default": (["python", "examples/frp_single_shear.py"], "summary.json"),
        "sensitivity": (["python", "examples/frp_single_shear.py", "--quick",
-                        "--sensitivity"], "sensitivity.csv")}
+                        "--sensitivity"], "sensitivity.csv"),
+       "quick_20_mm_s": (["python", "examples/frp_single_shear.py", "--quick", "--speed",
+                          "0.02"], "summary.json"),
+       "quick_50_mm_s": (["python", "examples/frp_single_shear.py", "--quick", "--speed",
+                          "0.05"], "summary.json")}
 
 
 def _number(v: str):

@@ -17,7 +17,7 @@ docs/lab.md quote the tables :mod:`dem.lab.seed_tables`,
 the FRP example's ``markdown_runs`` and ``markdown_sensitivity`` render from them, and
 ``tests/test_quoted_tables.py`` holds the two to each other.
 
-    python -m benchmarks.run --only case_g,case_h,frp    # about 35 minutes on two cores
+    python -m benchmarks.run --only case_g,case_h,frp    # about 30 minutes on two cores
 """
 
 from __future__ import annotations

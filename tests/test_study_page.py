@@ -23,8 +23,8 @@ PAGES = {"small": (ROOT / "docs" / "thesis-studies.md",
                    "dem studies --choice-draws 5 --cache docs/studies/records --out docs",
                    {"choice_draws": 5}),
          "thesis": (ROOT / "docs" / "thesis-studies-thesis-size.md",
-                    "dem studies --size thesis --noise-seeds 2 --cache docs/studies/records "
-                    "--out docs", {"noise_seeds": 2})}
+                    "dem studies --size thesis --noise-seeds 2 --choice-draws 2 --cache "
+                    "docs/studies/records --out docs", {"noise_seeds": 2, "choice_draws": 2})}
 #: the pages whose every run has its committed record
 RECORDED = ["small", "thesis"]
 DATE = re.compile(r"page written \d{4}-\d{2}-\d{2}")  # of the writing, not of the runs

@@ -408,9 +408,9 @@ def _choices_section(res: StudyResults) -> list[str]:
              f"{100 * cov:.1f} % (CoV) between strength draws on this packing."
              + (" Each change cell is the mean over the draws with its range; p is the "
                 "two-sided paired t-test of f_c's change against none, over the draws "
-                "whose pair finished (the draws column), and the broken bonds the mean "
-                "over the same draws (the time step's row is the failure's path alone: a "
-                "change of no physical effect)."
+                "whose pair finished (the draws column; from three draws on), and the "
+                "broken bonds the mean over the same draws (the time step's row is the "
+                "failure's path alone: a change of no physical effect)."
                 if n > 1 else ""), "",
              *(["| change | draws | f_c, seed 0 (MPa) | f_c change | p | E_c(0.4) change | "
                 "eps_c change | broken at f_c (%) |", "|---|---|---|---|---|---|---|---|"]
@@ -428,7 +428,8 @@ def _choices_section(res: StudyResults) -> list[str]:
         ch = {k: res.paired_changes(runs, k) for k in ("f_c (MPa)", "E_c(0.4) (GPa)",
                                                       "eps_c")}
         f = ch["f_c (MPa)"]
-        p = (f"{stats.ttest_1samp(f, 0.0).pvalue:.2g}" if f.size > 1 and np.std(f) > 0
+        # two draws give the t-test one degree of freedom: too few to read a p from
+        p = (f"{stats.ttest_1samp(f, 0.0).pvalue:.2g}" if f.size >= 3 and np.std(f) > 0
              else "-")
         seed0 = f"{first['f_c (MPa)']:.2f}" if first and "f_c (MPa)" in first else "-"
         broken = np.mean([res.rows[r]["broken at f_c (%)"]

@@ -42,10 +42,18 @@ def read_rows(path: str | Path) -> list[dict[str, float]]:
 
 
 def _mean_cov(rows: Sequence[Mapping[str, float]], key: str) -> tuple[float, float]:
+    # as dem.lab.measures.summarise computes it, over rows read back from a table file
     v = np.array([r[key] for r in rows], float)
     m = float(np.mean(v))
     cov = float(100 * np.std(v, ddof=1) / abs(m)) if v.size > 1 and m != 0 else math.nan
     return m, cov
+
+
+def _broken(rows: Sequence[Mapping[str, float]]) -> str:
+    """The mean shares of bonds broken at 0.4 f_c, at f_c and at the end (%)."""
+    return " / ".join(f"{_mean_cov(rows, k)[0]:{f}}" for k, f in (
+        ("broken at 0.4 f_c (%)", ".2f"), ("broken at f_c (%)", ".1f"),
+        ("broken at end (%)", ".1f")))
 
 
 def _cov(c: float) -> str:
@@ -68,13 +76,11 @@ def seeds_table(rows: Sequence[Mapping[str, float]]) -> list[str]:
                      f"{r['broken at end (%)']:.1f} | {r['residual (MPa)']:.1f} | "
                      f"{r['tension share (%)']:.1f} | {_plane(r['failure plane (deg)'])} |")
     mc = {k: _mean_cov(rows, k) for k in COLUMNS}
-    b = [mc[k][0] for k in ("broken at 0.4 f_c (%)", "broken at f_c (%)",
-                            "broken at end (%)")]
     lines.append(f"| mean (CoV %) | {mc['f_c (MPa)'][0]:.2f} ({_cov(mc['f_c (MPa)'][1])}) | "
                  f"{mc['eps_c'][0]:.6f} ({_cov(mc['eps_c'][1])}) | "
                  f"{mc['E_c(0.4) (GPa)'][0]:.2f} ({_cov(mc['E_c(0.4) (GPa)'][1])}) | "
                  f"{mc['nu(0.4)'][0]:.3f} ({_cov(mc['nu(0.4)'][1])}) | "
-                 f"{b[0]:.2f} / {b[1]:.1f} / {b[2]:.1f} | {mc['residual (MPa)'][0]:.1f} | "
+                 f"{_broken(rows)} | {mc['residual (MPa)'][0]:.1f} | "
                  f"{mc['tension share (%)'][0]:.1f} | |")
     t = TABLE_4_6
     lines.append(f"| thesis, Table 4.6 | {t['f_c (MPa)'][0]:.2f} ({t['f_c (MPa)'][1]:.2f}) | "
@@ -102,14 +108,8 @@ def summary_table(small: Sequence[Mapping[str, float]],
         tm, tc = TABLE_4_6[key]
         lines.append(f"| {label} | {ms:{fmt}} ({_cov(cs)} %) | {mt:{fmt}} ({_cov(ct)} %), "
                      f"{_diff(mt, key)} | {tm:{fmt}} ({tc:.2f} %) |")
-
-    def broken(rows):
-        return " / ".join(f"{_mean_cov(rows, k)[0]:{f}}" for k, f in (
-            ("broken at 0.4 f_c (%)", ".2f"), ("broken at f_c (%)", ".1f"),
-            ("broken at end (%)", ".1f"))) + " %"
-
-    lines.append(f"| broken at 0.4 f_c / f_c / end | {broken(small)} | {broken(thesis_size)} "
-                 f"| {THESIS_REST[0]} % |")
+    lines.append(f"| broken at 0.4 f_c / f_c / end | {_broken(small)} % | "
+                 f"{_broken(thesis_size)} % | {THESIS_REST[0]} % |")
     lines.append(f"| failed in tension | {_mean_cov(small, 'tension share (%)')[0]:.1f} % | "
                  f"{_mean_cov(thesis_size, 'tension share (%)')[0]:.1f} % | {THESIS_REST[2]} |")
     lines.append(f"| residual stress (MPa) | {_mean_cov(small, 'residual (MPa)')[0]:.1f} | "

@@ -418,22 +418,20 @@ def _choices_section(res: StudyResults) -> list[str]:
                ["| change | f_c (MPa) | f_c change | E_c(0.4) change | eps_c change | "
                 "broken at f_c (%) |", "|---|---|---|---|---|---|"])]
     for label, runs in res.plan.choices.items():
-        done = [res.rows[r] for r in runs if r in res.rows and "f_c (MPa)" in res.rows[r]]
+        pairs = res.paired(runs, "f_c (MPa)")
         first = res.rows.get(runs[0])
-        if not done:
+        if not pairs:
             lines.append(f"| {label} | " + ("0 | " if n > 1 else "")
                          + ("unstable" if first else "not run")
                          + (" | | | | | |" if n > 1 else " | | | | |"))
             continue
-        ch = {k: res.paired_changes(runs, k) for k in ("f_c (MPa)", "E_c(0.4) (GPa)",
-                                                      "eps_c")}
-        f = ch["f_c (MPa)"]
+        ch = {k: res.paired_changes(runs, k) for k in ("E_c(0.4) (GPa)", "eps_c")}
+        f = np.array([c for _, c in pairs])
         # two draws give the t-test one degree of freedom: too few to read a p from
         p = (f"{stats.ttest_1samp(f, 0.0).pvalue:.2g}" if f.size >= 3 and np.std(f) > 0
              else "-")
         seed0 = f"{first['f_c (MPa)']:.2f}" if first and "f_c (MPa)" in first else "-"
-        broken = np.mean([res.rows[r]["broken at f_c (%)"]
-                          for r, _ in res.paired(runs, "f_c (MPa)")] or [np.nan])
+        broken = np.mean([res.rows[r]["broken at f_c (%)"] for r, _ in pairs])
         rest = (f"{_change_cell(ch['E_c(0.4) (GPa)'])} | {_change_cell(ch['eps_c'])} | "
                 f"{broken:.1f} |")
         lines.append(f"| {label} | {f.size} | {seed0} | {_change_cell(f)} | {p} | {rest}"

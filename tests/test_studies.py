@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import platform
 import shutil
@@ -185,6 +186,25 @@ def test_runner_caches_each_run_and_writes_the_page(tmp_path, monkeypatch):
                                processes=1, log=again.append)
     assert "(6 cached, 0 to run)" in again[0] and len(again) == 1
     assert np.array_equal(res2.series("nu_b", "f_c (MPa)")[1], fc)
+    # the reference run's record holds the Chapter 4 diagnostics; one made before they were
+    # recorded is run again (alone), to the same results
+    ref_path = tmp_path / "c" / "runs" / f"{res.plan.reference.key()}.json"
+    full = json.loads(ref_path.read_text())
+    assert studies.has_diagnostics(full) and len(full["curve_radial_pairs"]) == 4
+    assert all(len(full[k]) == len(full["curve_strain"])
+               for k in ("curve_radial_strain", "curve_gauge_strain"))
+    assert len(full["inclination_shares_at_peak"]) == 9
+    assert abs(sum(full["inclination_shares_before"]) - 1.0) < 1e-5
+    ref_path.write_text(json.dumps({k: v for k, v in full.items()
+                                    if k not in studies.DIAGNOSTICS}))
+    assert "(5 cached, 1 to run)" in studies.plan_status(["nu_b", "dt"], "tiny", 1, 2,
+                                                         tmp_path / "c")
+    studies.run_studies(["nu_b", "dt"], "tiny", noise_seeds=2, cache=tmp_path / "c",
+                        processes=1, log=None)
+    rerun = json.loads(ref_path.read_text())
+    assert studies.has_diagnostics(rerun)
+    assert {k: v for k, v in rerun.items() if k != "wall_s"} == \
+        {k: v for k, v in full.items() if k != "wall_s"}
     # after a change of the model's source the runs are stale: said, and rerun on request
     monkeypatch.setattr(studies, "code_hash", lambda: "changed")
     line = studies.plan_status(["nu_b", "dt"], "tiny", 1, 2, tmp_path / "c")
@@ -198,6 +218,9 @@ def test_runner_caches_each_run_and_writes_the_page(tmp_path, monkeypatch):
     text = page.read_text()
     assert "## 5.2.2 Bond Poisson's ratio (`nu_b`)" in text
     assert "| 0.5 |" in text and "unstable" in text
+    assert "## 4.6 The reference run's secant modulus" in text
+    for fig in ("secant_poisson", "radial_pairs", "bond_orientation"):
+        assert (tmp_path / "out" / "studies-tiny-size" / f"{fig}.png").stat().st_size
     assert "thesis / ref" in text
     # a summary table shows only the studies run: nu_b's row of Table 5.4, no Table 5.9
     assert "| nu_b | up / " in text and "| E_b |" not in text and "Table 5.9" not in text

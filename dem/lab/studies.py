@@ -206,17 +206,20 @@ def run_specimen_file(run: Run, cache: str | Path) -> Path:
 
 
 def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
-             packing: int | None = None, specimen: str = "moulded") -> dict:
+             packing: int | None = None, specimen: str = "moulded",
+             diagnostics: bool = False) -> dict:
     """Run one study case (or read it from ``cache``) and return its result row.
 
     The row holds the bulk properties in the thesis' units, counts at the peak (broken
     bonds, load-carrying non-bonded contacts), broken bonds by mode, the critical time
-    step, the run's size and timing, and the stress-strain curve (strain, MPa)."""
+    step, the run's size and timing, the stress-strain curve (strain, MPa) and the
+    :data:`DIAGNOSTICS` series. ``diagnostics``: a cached row without those is run
+    again (the reference run's, which the page's Chapter 4 figures are drawn from)."""
     run = make_run(size, seed, changes, packing, specimen)
     path = Path(cache) / "runs" / f"{run.key()}.json"
     if path.exists():
         row = json.loads(path.read_text())
-        if row.get("code") == code:
+        if row.get("code") == code and (not diagnostics or has_diagnostics(row)):
             return row
     from .compression import CompressionTest
 
@@ -227,6 +230,10 @@ def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
     # a time-step study goes past the critical step on purpose (the thesis' did too): the
     # stability guard, not the up-front refusal, then says whether the run survives
     test.sim.allow_unstable_dt = test.sim.dt > crit
+    from .diagnostics import OrientationAtPeak
+
+    orientation = OrientationAtPeak(lambda sim, t=test: t.stress_now(sim), test.bonds)
+    test.sim.add_operation(orientation, test.sample_every)
     try:
         res = test.run(STOP)
     except InstabilityError as exc:  # a result of the study (the thesis' 1e-6 s run too)
@@ -264,9 +271,38 @@ def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
            "failure_plane_deg": plane, "steps": res.info["steps"],
            "wall_s": time.perf_counter() - t0, "stopped": res.info["stopped"],
            "curve_strain": s["strain"].round(8).tolist(),
-           "curve_stress_MPa": (s["stress"] / 1e6).round(5).tolist()}
+           "curve_stress_MPa": (s["stress"] / 1e6).round(5).tolist(),
+           **_diagnostics(res, orientation)}
     _write(path, row)
     return row
+
+
+#: the fields of a run record that hold the thesis' Chapter 4 diagnostics (Figs 4.16,
+#: 4.17 and 4.22): records made before they were added lack them
+DIAGNOSTICS = ("curve_radial_strain", "curve_radial_pairs", "curve_gauge_strain",
+               "inclination_shares_before", "inclination_shares_at_peak")
+
+
+def has_diagnostics(row: dict) -> bool:
+    """Whether a run record holds the :data:`DIAGNOSTICS` fields (an unstable run has
+    nothing to hold)."""
+    return "unstable" in row or all(k in row for k in DIAGNOSTICS)
+
+
+def _diagnostics(res, orientation) -> dict:
+    """The :data:`DIAGNOSTICS` fields of a run: the radial strain from the pairs' mean
+    diameter and each pair's own, the middle-third gauge's axial strain (all at the
+    curve's samples), and the intact bonds' shares in each 10-degree bin of inclination
+    to the loading axis before loading and at the peak."""
+    s = res.series
+    pairs = sorted((c for c in s if c.startswith("radial_strain_pair_")),
+                   key=lambda c: int(c.rsplit("_", 1)[1]))
+    return {"curve_radial_strain": s["radial_strain"].round(8).tolist(),
+            "curve_radial_pairs": [s[c].round(8).tolist() for c in pairs],
+            "curve_gauge_strain": s["gauge_strain"].round(8).tolist(),
+            "inclination_shares_before": [round(float(v), 6) for v in
+                                          res.info["bond_inclination_share_10deg"]],
+            "inclination_shares_at_peak": [round(float(v), 6) for v in orientation.shares]}
 
 
 def _write(path: Path, row: dict) -> None:
@@ -291,6 +327,9 @@ class StudyPlan:
     #: of ``noise`` (``choice_draws`` of them), each paired with its own reference run
     choices: dict[str, list[Run]] = field(default_factory=dict)
     fabric: bool = False  # Table 4.2's three specimens' bond counts (Figs 4.8-4.9)
+    #: the reference run (packing 1, strength seed 0), whose record must hold the
+    #: :data:`DIAGNOSTICS` (the page's Chapter 4 figures); None when not planned
+    reference: Run | None = None
     #: the reference runs of the other sizes' packings (the size effect of the gap page)
     other_sizes: dict[str, list[Run]] = field(default_factory=dict)
     #: the reference runs of the packings again, each on a core cut from a wider packing
@@ -351,6 +390,7 @@ def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
     # the scatter a paired comparison (same packing, same draw, one change) has to beat:
     # strength draws on the one packing; and, for scale, packings and draws together
     p.noise = [add(make_run(size, k, {}, packing=1)) for k in range(int(noise_seeds))]
+    p.reference = p.noise[0]
     p.packings = [add(make_run(size, k, {})) for k in range(int(noise_seeds))]
     if with_choices:  # each choice paired with the first choice_draws noise draws
         p.choices = {label: [add(make_run(size, k, ch, packing=1))
@@ -402,7 +442,8 @@ def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds
         t0 = time.perf_counter()
         cases = [{"size": r.size, "seed": r.seed, "changes": dict(r.changes),
                   "packing": r.packing, "specimen": r.specimen,
-                  "cache": str(cache), "code": code} for r in todo]
+                  "cache": str(cache), "code": code, "diagnostics": r == p.reference}
+                 for r in todo]
         done = [0]
 
         def report(k: int, row: dict) -> None:
@@ -511,6 +552,8 @@ def _cached(p: StudyPlan, cache: Path, code: str, rerun_stale: bool = False
         if row is not None and (row.get("code") == code or not rerun_stale):
             rows[r] = with_derived(row)
             stale += row.get("code") != code
+            if r == p.reference and not has_diagnostics(row):
+                todo.append(r)  # the page's Chapter 4 figures need them: run it again
         else:
             todo.append(r)
     return rows, todo, stale

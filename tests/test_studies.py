@@ -101,8 +101,10 @@ def test_plan_shares_the_reference_and_leaves_out_the_expensive_values():
     for sid, runs in p.by_study.items():
         if not sid.startswith("cal_"):  # the calibration sweeps have their own base
             assert ref in [r for per_value in runs for r in per_value], sid
-    assert all(dict(r.changes).get("strain_rate") != 0.01 for r in p.runs)
-    assert any(dict(r.changes).get("strain_rate") == 0.01
+    # 0.01 /s only for the start of loading (Fig 4.18), not to the peak
+    assert all(dict(r.changes).get("strain_rate") != 0.01 or r.until_strain
+               for r in p.runs)
+    assert any(dict(r.changes).get("strain_rate") == 0.01 and not r.until_strain
                for r in studies.plan(["strain_rate"], all_values=True).runs)
     # the model choices and the calibration sweeps come with every study by default
     assert set(p.choices) == set(studies.CHOICES) and p.fabric
@@ -205,6 +207,17 @@ def test_runner_caches_each_run_and_writes_the_page(tmp_path, monkeypatch):
     assert studies.has_diagnostics(rerun)
     assert {k: v for k, v in rerun.items() if k != "wall_s"} == \
         {k: v for k, v in full.items() if k != "wall_s"}
+    # the start of loading (Fig 4.18): runs to a strain, logged by their steps
+    monkeypatch.setattr(studies, "INITIAL_RATES", (1.0, 0.5))
+    monkeypatch.setattr(studies, "INITIAL_STRAIN", 1e-4)
+    start: list[str] = []
+    first = studies.run_studies(["initial"], "tiny", noise_seeds=2, cache=tmp_path / "c",
+                                processes=1, log=start.append)
+    assert "2 to run" in start[0] and all("strain reached 0.0001" in x for x in start[1:3])
+    for rate, run in first.plan.initial.items():
+        row = first.rows[run]
+        assert row["strain_rate"] == rate and "f_c (MPa)" not in row
+        assert 1e-4 <= row["curve_strain"][-1] < 1.2e-4
     # after a change of the model's source the runs are stale: said, and rerun on request
     monkeypatch.setattr(studies, "code_hash", lambda: "changed")
     line = studies.plan_status(["nu_b", "dt"], "tiny", 1, 2, tmp_path / "c")
@@ -219,6 +232,10 @@ def test_runner_caches_each_run_and_writes_the_page(tmp_path, monkeypatch):
     assert "## 5.2.2 Bond Poisson's ratio (`nu_b`)" in text
     assert "| 0.5 |" in text and "unstable" in text
     assert "## 4.6 The reference run's secant modulus" in text
+    assert "## 4.6 The start of loading at two loading rates (Fig 4.18)" not in text
+    assert "## 4.6 The start of loading at two loading rates (Fig 4.18)" in \
+        write_report(studies.cached_results("tiny", noise_seeds=2, cache=tmp_path / "c"),
+                     tmp_path / "out3").read_text()
     for fig in ("secant_poisson", "radial_pairs", "bond_orientation"):
         assert (tmp_path / "out" / "studies-tiny-size" / f"{fig}.png").stat().st_size
     assert "thesis / ref" in text
@@ -390,3 +407,32 @@ def test_paired_changes_pair_each_run_with_its_own_draw():
     rows[runs[1]]["eps_c"], rows[p.noise[1]]["eps_c"] = float("nan"), 0.0015
     rows[runs[0]]["eps_c"], rows[p.noise[0]]["eps_c"] = 0.0016, 0.0015
     assert [r for r, _ in res.paired(runs, "eps_c")] == [runs[0]]  # a NaN change left out
+
+
+def test_the_gap_sets_the_contact_studies_beside_the_thesis_tables():
+    from dem.lab.study_gaps import contact_changes
+
+    p = studies.plan(["mu_pp", "E_p"], "small", noise_seeds=2)
+    fc = {0.1: 27.0, 0.5: 29.0, 1.0: 30.0, 10.0: 24.0, 35.0: 32.0, 40.0: 30.0, 70.0: 33.0}
+    rows = {}
+    for sid in ("mu_pp", "E_p"):
+        values, _ = studies.StudyResults(p, {}, "x", []).series(sid, "f_c (MPa)")
+        for value, runs in zip(values, p.by_study[sid], strict=True):
+            for r in runs:
+                rows[r] = {"f_c (MPa)": fc[value], "E_c(0.4) (GPa)": 20.0 + 0.01 * value,
+                           "nu(0.4)": 0.2}
+    got = contact_changes(studies.StudyResults(p, rows, "x", []))
+    v, base, par, ours, theirs = got["particle friction (Table 5.7)"]
+    assert (v, base, par) == (0.1, 1.0, "mu_pp")
+    assert ours["f_c (MPa)"] == pytest.approx(27.0 / 30.0 - 1)
+    assert theirs["f_c (MPa)"] == pytest.approx(30.6 / 30.5 - 1)  # Table 5.7
+    assert ours["nu(0.4)"] == 0.0
+    v, base, par, ours, theirs = got["particle Young's modulus (Table 5.6)"]
+    assert (v, base) == (10.0, 35.0)
+    assert ours["f_c (MPa)"] == pytest.approx(24.0 / 32.0 - 1)
+    assert theirs["f_c (MPa)"] == pytest.approx(29.9 / 30.5 - 1)  # Table 5.6
+    assert ours["E_c(0.4) (GPa)"] == pytest.approx(20.1 / 20.35 - 1)
+    # a study without its runs is left out
+    del rows[p.by_study["mu_pp"][0][0]]
+    assert list(contact_changes(studies.StudyResults(p, rows, "x", []))) == \
+        ["particle Young's modulus (Table 5.6)"]

@@ -271,3 +271,30 @@ __all__ = ["INCLINATION_BINS", "TABLE_4_7", "TABLE_4_7_THESIS", "THESIS_BONDS_PE
            "plot_bond_orientation", "plot_bonds_per_particle", "plot_radial_pairs",
            "plot_secant_and_poisson",
            "poisson_ratio", "secant_modulus"]
+
+
+def plot_initial_moduli(curves: dict[str, tuple], path: str | Path, *, upto: float,
+                        title: str = "The start of loading at two loading rates (thesis "
+                                     "Figure 4.18)") -> Path:
+    """Secant modulus (GPa, top) and Poisson's ratio (bottom) against strain up to
+    ``upto``, one line per curve; ``curves``: label -> ``(strain, stress, radial_strain)``
+    (Pa)."""
+    plt = pyplot()
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True)
+    for k, (label, (strain, stress, radial)) in enumerate(curves.items()):
+        eps, sig = _series(strain, stress, "stress")
+        keep = (eps > 0.02 * upto) & (eps <= upto)
+        ax.plot(1e3 * eps[keep], secant_modulus(eps, sig)[keep] / 1e9, color=f"C{k}",
+                lw=1.3, label=label)
+        ax2.plot(1e3 * eps[keep], poisson_ratio(eps, radial)[keep], color=f"C{k}", lw=1.3,
+                 label=label)
+    ax.set_ylabel("secant modulus sigma/eps (GPa)")
+    ax.set_ylim(0.0, None)
+    ax.set_title(title)
+    ax.legend(fontsize=8, loc="lower right")
+    ax.grid(alpha=0.3)
+    ax2.set_ylabel("Poisson's ratio (radial / axial strain)")
+    ax2.set_xlabel("axial strain (x 1e-3: plate travel less the plates' largest overlaps)")
+    ax2.set_ylim(0.0, None)
+    ax2.grid(alpha=0.3)
+    return save_figure(fig, path)

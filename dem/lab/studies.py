@@ -32,6 +32,7 @@ import numpy as np
 
 from ..errors import InputError, InstabilityError
 from ..io.files import write_text_atomic
+from ..validation import check_range
 from .parameters import BondedMaterial
 from .stopping import StopCriteria
 from .thesis_data import ThesisStudy, thesis_studies
@@ -41,8 +42,9 @@ if TYPE_CHECKING:
 
 #: specimen sizes: name -> (diameter, height) in m
 SIZES = {"small": (0.05, 0.10), "thesis": (0.10, 0.20)}
-#: studies also run at thesis size (issue list of the study plan)
-THESIS_SIZE = ("E_b", "S_T", "S_S", "eta", "lam", "cov")
+#: studies also run at thesis size: the bond parameters and fabric of the study plan, and
+#: the two contact parameters the reference case's gap is measured against
+THESIS_SIZE = ("E_b", "S_T", "S_S", "eta", "lam", "cov", "E_p", "mu_pp")
 #: how far each run goes: past the peak to 0.8 f_c (enough for f_c, eps_c, E_c, nu)
 STOP = StopCriteria(post_peak=0.8, max_strain=0.03)
 #: reference runs (specimen seed k + 1, strength seed k) that measure the scatter
@@ -61,6 +63,17 @@ CHOICES = {"dt 2e-7 s": {"dt": 2e-7}, "strain rate 0.5 /s": {"strain_rate": 0.5}
            "no plate friction": {"mu_pg": 0.0},
            "contacts on the full overlap after a break": {"reference_overlap": "none"},
            "plates 10 times stiffer": {"E_g": 2000e9}}
+#: the start of loading at two strain rates (1/s; thesis Fig 4.18: 100 and 1 mm/s per
+#: plate on its 200 mm specimen), each run only to ``INITIAL_STRAIN`` (the measured strain,
+#: which lags the plate travel while the plates seat) and sampled every
+#: :meth:`Run.sample_every` steps (about ``INITIAL_SAMPLES`` samples over that much plate
+#: travel); small specimen only
+INITIAL_RATES = (1.0, 0.01)
+INITIAL_STRAIN = 3e-4
+INITIAL_SAMPLES = 300
+#: what ``only`` may name besides the studies: the model choices, Table 4.2's fabric and
+#: the start of loading at two rates
+PSEUDO_STUDIES = ("choices", "fabric", "initial")
 #: the specimens a run can be made on: packed in its mould, or cut from the bulk of a
 #: wider packing (:func:`dem.lab.specimens.cored_cylinder`: no mould wall at its side)
 SPECIMENS = ("moulded", "cored")
@@ -136,9 +149,24 @@ class Run:
     changes: tuple[tuple[str, float | str], ...] = ()
     packing: int = 1
     specimen: str = "moulded"
+    #: > 0: the run stops at this strain (the start of loading, finely sampled:
+    #: :meth:`sample_every`); 0: it runs past the peak (:data:`STOP`)
+    until_strain: float = 0.0
 
     def material(self) -> BondedMaterial:
         return BondedMaterial.reference(seed=self.seed, **dict(self.changes))
+
+    def sample_every(self) -> int:
+        """Steps between samples: about :data:`INITIAL_SAMPLES` over a plate travel of
+        ``until_strain`` times the height, else the compression test's default (100)."""
+        if not self.until_strain:
+            return 100
+        mat = self.material()
+        return max(1, round(self.until_strain / (mat.strain_rate * mat.dt) / INITIAL_SAMPLES))
+
+    def stop(self) -> StopCriteria:
+        return (StopCriteria(post_peak=None, max_strain=self.until_strain)
+                if self.until_strain else STOP)
 
     def key(self) -> str:
         mat = self.material().as_dict()
@@ -146,7 +174,9 @@ class Run:
             if mat.get(name) == default:
                 mat.pop(name)
         desc = {"size": self.size, "specimen_seed": self.packing,
-                "material": mat, "stop": STOP.__dict__}
+                "material": mat, "stop": self.stop().__dict__}
+        if self.until_strain:
+            desc["sample_every"] = self.sample_every()
         if self.specimen != "moulded":  # the moulded runs cached before keep their keys
             desc["specimen"] = self.specimen
         if self.specimen == "cored":
@@ -160,12 +190,15 @@ class Run:
         what = ", ".join(f"{k} = {v}" if isinstance(v, str) else f"{k} = {v:g}"
                          for k, v in self.changes) or "reference"
         cut = "" if self.specimen == "moulded" else f" ({self.specimen})"
-        return f"{self.size}{cut} packing {self.packing} seed {self.seed}: {what}"
+        until = f", to strain {self.until_strain:g}" if self.until_strain else ""
+        return f"{self.size}{cut} packing {self.packing} seed {self.seed}: {what}{until}"
 
 
 def make_run(size: str, seed: int, changes: dict[str, float],
-             packing: int | None = None, specimen: str = "moulded") -> Run:
-    """A run; its packing's seed is ``seed + 1`` unless ``packing`` is given."""
+             packing: int | None = None, specimen: str = "moulded",
+             until_strain: float = 0.0) -> Run:
+    """A run; its packing's seed is ``seed + 1`` unless ``packing`` is given;
+    ``until_strain`` > 0 stops it there (:attr:`Run.until_strain`)."""
     if size not in SIZES:
         raise InputError(f"size = {size!r} is not one of {tuple(SIZES)}")
     if specimen not in SPECIMENS:
@@ -173,8 +206,10 @@ def make_run(size: str, seed: int, changes: dict[str, float],
     base = BondedMaterial.reference().as_dict()
     kept = tuple(sorted((k, v if isinstance(v, str) else float(v))
                         for k, v in changes.items() if base.get(k) != v))
+    if until_strain:
+        check_range("until_strain", until_strain, 0.0, 1.0, low_inclusive=False)
     return Run(size, int(seed), kept, int(seed) + 1 if packing is None else int(packing),
-               specimen)
+               specimen, float(until_strain))
 
 
 # ---------------------------------------------------------------------- one run
@@ -207,15 +242,16 @@ def run_specimen_file(run: Run, cache: str | Path) -> Path:
 
 def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
              packing: int | None = None, specimen: str = "moulded",
-             diagnostics: bool = False) -> dict:
+             diagnostics: bool = False, until_strain: float = 0.0) -> dict:
     """Run one study case (or read it from ``cache``) and return its result row.
 
     The row holds the bulk properties in the thesis' units, counts at the peak (broken
     bonds, load-carrying non-bonded contacts), broken bonds by mode, the critical time
     step, the run's size and timing, the stress-strain curve (strain, MPa) and the
     :data:`DIAGNOSTICS` series. ``diagnostics``: a cached row without those is run
-    again (the reference run's, which the page's Chapter 4 figures are drawn from)."""
-    run = make_run(size, seed, changes, packing, specimen)
+    again (the reference run's, which the page's Chapter 4 figures are drawn from).
+    ``until_strain`` > 0: a run of the start of loading only (:func:`_initial_row`)."""
+    run = make_run(size, seed, changes, packing, specimen, until_strain)
     path = Path(cache) / "runs" / f"{run.key()}.json"
     if path.exists():
         row = json.loads(path.read_text())
@@ -225,7 +261,11 @@ def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
 
     specimen = run_specimen(run, cache)
     t0 = time.perf_counter()
-    test = CompressionTest(specimen, run.material())
+    test = CompressionTest(specimen, run.material(), sample_every=run.sample_every())
+    if run.until_strain:
+        row = _initial_row(run, test, code, t0)
+        _write(path, row)
+        return row
     crit = test.sim.time_step_estimate().critical
     # a time-step study goes past the critical step on purpose (the thesis' did too): the
     # stability guard, not the up-front refusal, then says whether the run survives
@@ -283,6 +323,23 @@ DIAGNOSTICS = ("curve_radial_strain", "curve_radial_pairs", "curve_gauge_strain"
                "inclination_shares_before", "inclination_shares_at_peak")
 
 
+def _initial_row(run: Run, test, code: str, t0: float) -> dict:
+    """The record of a run of the start of loading (thesis Fig 4.18): the curves only
+    (strain, stress, the radial and the gauge's strains), no bulk properties."""
+    res = test.run(run.stop())
+    s = res.series
+    return {"size": run.size, "seed": run.seed, "packing": run.packing,
+            "specimen": run.specimen, "machine": platform.machine(),
+            "changes": dict(run.changes), "code": code, "until_strain": run.until_strain,
+            "sample_every": run.sample_every(), "strain_rate": run.material().strain_rate,
+            "steps": res.info["steps"], "wall_s": time.perf_counter() - t0,
+            "stopped": res.info["stopped"],
+            "curve_strain": s["strain"].round(10).tolist(),
+            "curve_stress_MPa": (s["stress"] / 1e6).round(6).tolist(),
+            "curve_radial_strain": s["radial_strain"].round(10).tolist(),
+            "curve_gauge_strain": s["gauge_strain"].round(10).tolist()}
+
+
 def has_diagnostics(row: dict) -> bool:
     """Whether a run record holds the :data:`DIAGNOSTICS` fields (an unstable run has
     nothing to hold)."""
@@ -330,6 +387,8 @@ class StudyPlan:
     #: the reference run (packing 1, strength seed 0), whose record must hold the
     #: :data:`DIAGNOSTICS` (the page's Chapter 4 figures); None when not planned
     reference: Run | None = None
+    #: the start of loading at each of :data:`INITIAL_RATES` (thesis Fig 4.18)
+    initial: dict[float, Run] = field(default_factory=dict)
     #: the reference runs of the other sizes' packings (the size effect of the gap page)
     other_sizes: dict[str, list[Run]] = field(default_factory=dict)
     #: the reference runs of the packings again, each on a core cut from a wider packing
@@ -367,13 +426,14 @@ def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
     explicit = list(only) if only else []
     with_choices = not explicit or "choices" in explicit
     with_fabric = not explicit or "fabric" in explicit
-    only = [n for n in explicit if n not in ("choices", "fabric")]
+    with_initial = not explicit or "initial" in explicit
+    only = [n for n in explicit if n not in PSEUDO_STUDIES]
     if explicit:
         chosen = []
         for name in only:
             if name not in all_studies:
                 raise InputError(f"unknown study {name!r}; the studies are: "
-                                 + ", ".join([*all_studies, "choices", "fabric"]))
+                                 + ", ".join([*all_studies, *PSEUDO_STUDIES]))
             chosen.append(all_studies[name])
     else:
         chosen = [s for k, s in runnable.items() if size == "small" or k in THESIS_SIZE]
@@ -391,6 +451,12 @@ def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
     # strength draws on the one packing; and, for scale, packings and draws together
     p.noise = [add(make_run(size, k, {}, packing=1)) for k in range(int(noise_seeds))]
     p.reference = p.noise[0]
+    if with_initial and size != "thesis":  # the start of loading at two rates, packing
+        # 1, strength draw 0 (at thesis size 0.01 /s takes about 0.9 million steps of
+        # the 20,000-particle specimen: left out)
+        p.initial = {rate: add(make_run(size, 0, {"strain_rate": rate}, packing=1,
+                                        until_strain=INITIAL_STRAIN))
+                     for rate in INITIAL_RATES}
     p.packings = [add(make_run(size, k, {})) for k in range(int(noise_seeds))]
     if with_choices:  # each choice paired with the first choice_draws noise draws
         p.choices = {label: [add(make_run(size, k, ch, packing=1))
@@ -442,8 +508,8 @@ def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds
         t0 = time.perf_counter()
         cases = [{"size": r.size, "seed": r.seed, "changes": dict(r.changes),
                   "packing": r.packing, "specimen": r.specimen,
-                  "cache": str(cache), "code": code, "diagnostics": r == p.reference}
-                 for r in todo]
+                  "cache": str(cache), "code": code, "diagnostics": r == p.reference,
+                  "until_strain": r.until_strain} for r in todo]
         done = [0]
 
         def report(k: int, row: dict) -> None:
@@ -453,6 +519,8 @@ def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds
                     what = f"FAILED {row.get('status')}"
                 elif "unstable" in row:
                     what = "unstable"
+                elif "f_c (MPa)" not in row:  # the start of loading only
+                    what = f"{row['steps']:,} steps, {row['stopped']}"
                 else:
                     what = f"f_c {row['f_c (MPa)']:.2f} MPa, E_c {row['E_c(0.4) (GPa)']:.2f} GPa"
                 log(f"  [{done[0]}/{len(todo)}, {time.perf_counter() - t0:.0f} s] "

@@ -3,7 +3,7 @@
   dem studies                         every Chapter 5 study on the 50 x 100 mm specimen
   dem studies --only S_T,S_S          two studies
   dem studies --choice-draws 5        each model choice on five strength draws, paired
-  dem studies --size thesis           E_b, S_T, S_S, eta, lam and CoV at thesis size (hours)
+  dem studies --size thesis           E_b, S_T, S_S, eta, lam, CoV, E_p, mu_pp at thesis size
   dem studies --list                  the studies, with the thesis' figures and tables
   dem studies --choice-draws 5 --cache docs/studies/records --out docs
                                       the committed page again, from its committed records

@@ -19,7 +19,7 @@ from .diagnostics import THESIS_BONDS_PER_PARTICLE as THESIS_BPP
 from .report_format import fmt as _fmt
 from .report_format import pct as _pct
 from .studies import EXPENSIVE, SIZES, StudyResults
-from .study_diagnostics import diagnostics_section
+from .study_diagnostics import diagnostics_section, initial_section
 from .study_gaps import gaps_section
 from .study_notes import reading, study_notes
 from .study_reference import reference_section
@@ -625,7 +625,8 @@ def write_report(res: StudyResults, out: str | Path, *, command: str = "dem stud
     body += gaps_section(res, fig_dir, rel, study_notes(size=size).get("gaps"))
     body += _calibration_section(res, fig_dir, rel)
     body = (_fabric_section(res, fig_dir, rel) + reference_section(res, fig_dir, rel)
-            + diagnostics_section(res, fig_dir, rel) + body)
+            + diagnostics_section(res, fig_dir, rel) + initial_section(res, fig_dir, rel)
+            + body)
     for s in thesis_studies().values():
         if not s.runnable and s.claims and any(c.parameter for c in s.claims):
             body += _summary_section(res, s)

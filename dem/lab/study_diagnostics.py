@@ -13,13 +13,14 @@ from .diagnostics import (
     INCLINATION_BINS,
     isotropic_inclination_share,
     plot_bond_orientation,
+    plot_initial_moduli,
     plot_radial_pairs,
     plot_secant_and_poisson,
     poisson_ratio,
     secant_modulus,
 )
 from .report_format import fmt
-from .studies import StudyResults, has_diagnostics
+from .studies import INITIAL_STRAIN, SIZES, StudyResults, has_diagnostics
 
 #: the fractions of f_c on the rising branch at which the table reads the curves
 LEVELS = (0.1, 0.2, 0.4, 0.6, 0.8, 1.0)
@@ -30,6 +31,11 @@ THESIS_SAYS = {
             "with a slight rise once the load passes about 40 % of f_c",
     "4.17": "the four pairs' radial strains spread apart as bonds break (the exacerbation "
             "of the radial strain that raises nu past 0.4 f_c)",
+    "4.18": "at the reference loading rate the secant modulus fluctuates at small strains, "
+            "less as loading goes on (dynamic effects of the high rate and the looser "
+            "packing at the boundaries); with the rate cut from 100 to 1 mm/s per plate the "
+            "fluctuation disappears; nu starts at zero, as the mid-height takes a while to "
+            "expand",
     "4.22": "no noticeable change in the orientation of the contacts from the initial "
             "state: the particles are mostly bonded and the deformation small"}
 
@@ -146,4 +152,90 @@ def diagnostics_section(res: StudyResults, fig_dir: Path | None, rel: str) -> li
               f"degrees to the axis (across it) are {o['across_before']:.1f} % before "
               f"loading and {o['across_at_peak']:.1f} % of the intact ones at the peak"
               + (": more of them than of the others broke." if fewer else "."), ""]
+    return lines
+
+
+#: the largest difference between the two rates' secants that the page reads as the same
+#: start of loading (the E_c(0.4) band of the studies' strength draws is about 2 %)
+RATE_BAND = 0.05
+#: the strains at which the start-of-loading table reads the curves
+INITIAL_AT = (2.5e-5, 5e-5, 1e-4, 2e-4, 3e-4)
+
+
+def fluctuation(strain, stress, low: float, high: float) -> float:
+    """How far the secant modulus goes up and down between strains ``low`` and ``high``:
+    its total variation over its net change (1 for a curve that only rises or only falls;
+    NaN with fewer than three samples there)."""
+    eps = np.asarray(strain, float)
+    E = secant_modulus(eps, stress)
+    k = np.flatnonzero((eps >= low) & (eps <= high) & np.isfinite(E))
+    if k.size < 3:
+        return float("nan")
+    net = abs(E[k[-1]] - E[k[0]])
+    tv = float(np.sum(np.abs(np.diff(E[k]))))
+    return tv / net if net > 0 else float("inf")
+
+
+def _at_strain(eps: np.ndarray, y: np.ndarray, e: float) -> float:
+    """``y`` interpolated at strain ``e`` between the samples around its first crossing
+    (NaN where the curve does not reach ``e``)."""
+    ok = np.isfinite(y)
+    k = np.flatnonzero(ok & (eps >= e))
+    if k.size == 0:
+        return float("nan")
+    j = np.flatnonzero(ok[:k[0]])
+    if j.size == 0 or eps[k[0]] == eps[j[-1]]:
+        return float(y[k[0]])
+    a, b = j[-1], k[0]
+    return float(y[a] + (y[b] - y[a]) * (e - eps[a]) / (eps[b] - eps[a]))
+
+
+def initial_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[str]:
+    """Fig 4.18: the secant modulus and nu at the start of loading at each rate of
+    :data:`dem.lab.studies.INITIAL_RATES`; empty until both runs are cached."""
+    runs = res.plan.initial
+    rows = {rate: res.rows.get(r) for rate, r in runs.items()}
+    if not rows or any(row is None or "curve_strain" not in row for row in rows.values()):
+        return []
+    curves, fluct = {}, {}
+    head = "| axial strain | " + " | ".join(
+        f"secant (GPa), {rate:g} /s | nu, {rate:g} /s" for rate in rows) + " |"
+    table = [head, "|---|" + "---|---|" * len(rows)]
+    data = {}
+    for rate, row in rows.items():
+        eps = np.asarray(row["curve_strain"], float)
+        sig = 1e6 * np.asarray(row["curve_stress_MPa"], float)
+        rad = np.asarray(row["curve_radial_strain"], float)
+        per_plate = 1e3 * rate * SIZES[res.plan.size][1] / 2  # mm/s
+        curves[f"{rate:g} /s ({per_plate:.3g} mm/s per plate)"] = (eps, sig, rad)
+        data[rate] = (eps, secant_modulus(eps, sig), poisson_ratio(eps, rad))
+        fluct[rate] = fluctuation(eps, sig, 0.1 * INITIAL_AT[2], INITIAL_AT[2])
+    for e in INITIAL_AT:
+        cells = []
+        for rate in rows:
+            eps, E, nu = data[rate]
+            cells += [fmt(_at_strain(eps, E, e) / 1e9), fmt(_at_strain(eps, nu, e), 3)]
+        table.append(f"| {e:g} | " + " | ".join(cells) + " |")
+    if fig_dir is not None:
+        plot_initial_moduli(curves, fig_dir / "initial_moduli.png", upto=INITIAL_STRAIN)
+    rates = list(rows)
+    fast, slow = max(rates), min(rates)
+    apart = max(abs(_at_strain(data[slow][0], data[slow][1], e)
+                    / _at_strain(data[fast][0], data[fast][1], e) - 1) for e in INITIAL_AT[1:])
+    lines = ["## 4.6 The start of loading at two loading rates (Fig 4.18)", "",
+             f"The reference run's packing and strength draw, loaded to {INITIAL_STRAIN:g} "
+             "strain at " + " and ".join(
+                 f"{r:g} /s ({rows[r]['steps']:,} steps, a sample every "
+                 f"{rows[r]['sample_every']:,})" for r in rates)
+             + "; the strain is the measured one, which lags the plate travel while the "
+             "plates seat.", "", f"![Fig 4.18]({rel}/initial_moduli.png)", ""]
+    lines += table
+    lines += ["", f"- **Fig 4.18.** The thesis: {THESIS_SAYS['4.18']}. Ours: from "
+              f"{0.1 * INITIAL_AT[2]:g} to {INITIAL_AT[2]:g} strain the secant modulus's "
+              "total variation over its net change (1 for a curve that only rises) is "
+              + " and ".join(f"{fmt(fluct[r], 3)} at {r:g} /s" for r in rates)
+              + f"; from {INITIAL_AT[1]:g} strain on, the secant at {slow:g} /s is within "
+              f"{100 * apart:.1f} % of that at {fast:g} /s"
+              + (", so the soft start of our curve (the plates seating) is not a dynamic "
+                 "effect of the loading rate." if apart < RATE_BAND else "."), ""]
     return lines

@@ -13,7 +13,7 @@ from . import wall_layer
 from .report_format import pct
 from .studies import PATH_CHANGE, SIZES, StudyResults
 from .study_notes import Note, reading
-from .thesis_data import thesis_reference
+from .thesis_data import thesis_reference, thesis_studies
 
 
 def chord_modulus(strain, stress_mpa, low: float = 0.1, high: float = 0.4) -> float:
@@ -94,6 +94,12 @@ def gaps_section(res: StudyResults, fig_dir: Path | None, rel: str, note: Note |
         rows.append(("bonds per particle", f"ours {bpp:.2f} against the thesis' "
                      f"{th.get('bonds_per_particle', 9.58):g}; the eta study's slope "
                      f"{slope:.2f} GPa per bond per particle", "-", pct(bpp_share), "-"))
+    contact = contact_changes(res)
+    for label, (value, base, what, ours, theirs) in contact.items():
+        rows.append((label, f"{what} {value:g} against {base:g}, one draw; the thesis' "
+                     "own f_c, E_c(0.4) and nu(0.4) move "
+                     + ", ".join(pct(theirs[k]) for k in (fc, ec, nu)),
+                     *(pct(ours[k]) for k in (fc, ec, nu))))
     moves = {}  # f_c's change under each model choice measured (mean over the draws)
     for label, choice, what, _ in GAP_CHOICES:
         runs = res.plan.choices.get(choice, [])
@@ -123,7 +129,7 @@ def gaps_section(res: StudyResults, fig_dir: Path | None, rel: str, note: Note |
         lines += ["", f"![solid fraction against the distance from the wall]({rel}/"
                   "wall_profile.png)"]
     lines += _accounted(packs, bpp_share, res)
-    lines += _strength_left(packs, moves, res, wall.get(fc))
+    lines += _strength_left(packs, moves, res, wall.get(fc), contact)
     return lines + [""] + reading(note, lines)
 
 
@@ -149,13 +155,44 @@ GAP_CHOICES = (
      "E_g 2,000 against the thesis' 200 GPa",
      "plates 10 times stiffer"))
 _NOT_THE_THESIS = ("plate friction", "strength draw")
+#: the thesis' studies of the non-bonded contacts set beside ours in the gap table: (study
+#: id, label, the value compared, the value it is compared with; the thesis' units)
+CONTACT_STUDIES = (("mu_pp", "particle friction (Table 5.7)", 0.1, 1.0),
+                   ("E_p", "particle Young's modulus (Table 5.6)", 10.0, 35.0))
+_METRICS = {"f_c (MPa)": "f_c", "E_c(0.4) (GPa)": "E_c", "nu(0.4)": "nu"}
+
+
+def contact_changes(res: StudyResults) -> dict[str, tuple]:
+    """Per :data:`CONTACT_STUDIES` entry whose runs at both values are cached: ``label ->
+    (value, base, parameter, ours, the thesis')``, the last two each metric's relative
+    change from ``base`` to ``value`` (the thesis' from its own table)."""
+    out = {}
+    studies = thesis_studies()
+    for sid, label, value, base in CONTACT_STUDIES:
+        if sid not in res.plan.by_study:
+            continue
+        st = studies[sid]
+        ours, theirs = {}, {}
+        for metric, col in _METRICS.items():
+            xs, ys = res.series(sid, metric)
+            at = {float(x): float(y) for x, y in zip(xs, ys)}
+            table = dict(zip(st.values, st.table.get(col, ())))
+            if value not in at or base not in at or value not in table or base not in table:
+                break
+            ours[metric] = at[value] / at[base] - 1.0
+            theirs[metric] = table[value] / table[base] - 1.0
+        else:
+            if all(np.isfinite(v) for v in ours.values()):
+                out[label] = (value, base, st.parameter, ours, theirs)
+    return out
 
 
 def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults,
-                   cored: float | None = None) -> list[str]:
+                   cored: float | None = None, contact: dict | None = None) -> list[str]:
     """What is known of the strength gap: which measured choices move f_c beyond the
-    scatter between packings, the size effect, and (``cored``: f_c's change from the
-    moulded packings to their cores) the layer at the mould wall."""
+    scatter between packings, the size effect, (``cored``: f_c's change from the moulded
+    packings to their cores) the layer at the mould wall, and (``contact``:
+    :func:`contact_changes`) how far the contacts' parameters move ours and the thesis'."""
     fc = "f_c (MPa)"
     if not packs or (not moves and cored is None):
         return []
@@ -203,6 +240,15 @@ def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults
                     "mould's ordering. " if wall_ruled_out else
                     "beyond twice the scatter between packings: the layer the mould orders "
                     "moves f_c. "))
+    if contact:
+        pairs = [(v, b, par, ours[fc], theirs[fc]) for v, b, par, ours, theirs
+                 in contact.values()]
+        less = all(abs(t) < abs(o) for *_, o, t in pairs)
+        text += ("The thesis' own studies of the non-bonded contacts move its f_c "
+                 + ("less than ours" if less else "as follows") + ": "
+                 + "; ".join(f"{par} {v:g} for {b:g}, {pct(t)} (its table) against our "
+                             f"{pct(o)}" for v, b, par, o, t in pairs)
+                 + ". ")
     if abs(mean / th - 1) <= max(band, 0.05):
         text += (f"The gap is within {100 * max(band, 0.05):.0f} % (the target, or twice the "
                  "scatter between packings), so there is nothing to trace at this size.")

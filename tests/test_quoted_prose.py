@@ -1,0 +1,80 @@
+"""The figures README's paragraph on the thesis-size gap quotes are the thesis-size study
+page's (docs/thesis-studies-thesis-size.md, itself held to its records by
+tests/test_study_page.py): each is read off the page and looked for in README as README
+words it."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGE = ROOT / "docs" / "thesis-studies-thesis-size.md"
+
+
+@pytest.fixture(scope="module")
+def page() -> str:
+    return PAGE.read_text()
+
+
+@pytest.fixture(scope="module")
+def readme() -> str:
+    return " ".join((ROOT / "README.md").read_text().split())  # lines joined
+
+
+def _num(pattern: str, text: str, group: int = 1) -> float:
+    m = re.search(pattern, text)
+    assert m, f"the page has no {pattern!r}"
+    return float(m.group(group))
+
+
+def _choice(page: str, label: str) -> float:
+    """The mean f_c change of a model choice in the page's "What moves f_c" table (%)."""
+    row = next((line for line in page.splitlines() if line.startswith(f"| {label} |")), None)
+    assert row, f"no row {label!r} in the choices table"
+    return float(row.split("|")[4].split("%")[0])
+
+
+def test_readme_quotes_the_gauge_reading_of_the_page(page, readme):
+    e_gauge = _num(r"GPa from the middle-third gauge \(([-+]\d+\.\d) %\)", page)
+    e_bpp = _num(r"GPa \(([-+]\d+\.\d) %\) with the thesis' bonds per particle", page)
+    nu_gauge = _num(r"with the gauge's axial strain \(([-+]\d+\.\d) %\); the packings", page)
+    assert e_gauge < 0 and e_bpp < 0 and nu_gauge > 0  # the words README uses
+    assert f"E_c(0.4) is {-e_gauge:.1f} % below the thesis'" in readme
+    assert f"({-e_bpp:.1f} % with the thesis' 9.58 bonds per particle)" in readme
+    assert f"nu(0.4) {nu_gauge:.1f} % above" in readme
+
+
+def test_readme_quotes_the_strain_at_the_peak_of_the_page(page, readme):
+    m = re.search(r"eps_c [\d.]+ \(([-+]\d+\.\d) % against the thesis\): f_c / E_c\(0\.4\) "
+                  r"gives ([-+]\d+\.\d) % of it.*?the remaining ([-+]\d+\.\d) %", page)
+    assert m, "the page has no strain-at-the-peak reading"
+    total, straight, bend = (float(g) for g in m.groups())
+    assert (f"eps_c's {total:+.0f} % follows: f_c over E_c(0.4) gives {straight:+.0f} % of "
+            f"it, the bend of the curve before the peak {bend:+.0f} %") in readme
+
+
+def test_readme_quotes_the_model_choices_of_the_page(page, readme):
+    inc, dt, rate = (_choice(page, k) for k in ("incremental TBBM (the thesis' scheme)",
+                                                 "dt 2e-7 s", "strain rate 0.5 /s"))
+    assert f"move f_c by {inc:+.1f}, {dt:+.1f} and {rate:+.1f} %" in readme
+    full = _choice(page, "contacts on the full overlap after a break")
+    assert f"after a break (instead of the overlap at bonding) by {full:+.1f} %" in readme
+    friction = _choice(page, "no plate friction")
+    clipped = _choice(page, 'clipped ("capped") strength draw')
+    assert f"(no plate friction {friction:+.1f} %, a clipped strength draw {clipped:+.1f} %)" \
+        in readme
+
+
+def test_readme_quotes_the_contact_studies_of_the_page(page, readme):
+    m = re.search(r"mu_pp 0\.1 for 1, ([-+]\d+\.\d) % \(its table\) against our "
+                  r"([-+]\d+\.\d) %; E_p 10 for 35, ([-+]\d+\.\d) % \(its table\) against "
+                  r"our ([-+]\d+\.\d) %", page)
+    assert m, "the page does not set the contact studies beside the thesis'"
+    mu_th, mu_ours, ep_th, ep_ours = (float(g) for g in m.groups())
+    assert (f"a particle friction of 0.1 for 1 moves its f_c by {mu_th:+.1f} % (Table 5.7) "
+            f"and ours by {mu_ours:+.1f} %") in readme
+    assert (f"E_p 10 GPa for 35 GPa its by {ep_th:+.1f} % (Table 5.6) and ours by "
+            f"{ep_ours:+.1f} %") in readme

@@ -12,6 +12,11 @@ touching particle pair, whose force is split further into its normal part and it
 tangential (friction) part, and into pairs a bond joined once and pairs never bonded.
 Prints one JSON line: each part's share of the load at 0.4 f_c on the rising branch and
 at the peak (mean over the planes), the number of contacts there, and f_c.
+
+``--apart`` measures what the contacts of broken pairs are worth to f_c: every bonded
+pair gets a reference overlap of 1 m (:meth:`dem.Simulation.set_reference_overlaps`), so
+once its bond breaks the pair never touches again (not a physical model: its particles
+pass through each other).
 """
 
 from __future__ import annotations
@@ -56,12 +61,16 @@ def main(argv=None) -> int:
     ap.add_argument("--changes", nargs="*", default=[],
                     help="material changes of the reference, NAME=VALUE in SI units")
     ap.add_argument("--cache", default=None, help="the studies' cache (default: theirs)")
+    ap.add_argument("--apart", action="store_true",
+                    help="broken pairs never touch again (what their contacts are worth)")
     a = ap.parse_args(argv)
     run = make_run(a.size, a.seed, parse_changes(a.changes), packing=1)
     test = CompressionTest(run_specimen(run, a.cache or default_cache()), run.material())
     st = test.sim.state
     n = st.n
     law = test.bonds
+    if a.apart:
+        test.sim.set_reference_overlaps(law.i, law.j, 1.0)
     once = np.sort(np.minimum(law.i, law.j) * n + np.maximum(law.i, law.j))
     z0 = st.pos[:, 2]
     planes = z0.min() + PLANES * (z0.max() - z0.min())
@@ -106,6 +115,7 @@ def main(argv=None) -> int:
     kp = int(np.argmax(s["stress"]))
     k04 = int(np.argmax(s["stress"][:kp + 1] >= 0.4 * s["stress"][kp]))
     out = {"size": a.size, "seed": a.seed, "changes": parse_changes(a.changes),
+           "broken_pairs_apart": bool(a.apart),
            "f_c_MPa": round(res.bulk.f_c / 1e6, 3), "bonds": int(test.n_bonds0),
            "plate_load_kN_at_peak": round(float(s["stress"][kp]) * test.area / 1e3, 2)}
     for name, k in (("at_0.4_fc", k04), ("at_peak", kp)):

@@ -78,3 +78,18 @@ def test_readme_quotes_the_contact_studies_of_the_page(page, readme):
             f"and ours by {mu_ours:+.1f} %") in readme
     assert (f"E_p 10 GPa for 35 GPa its by {ep_th:+.1f} % (Table 5.6) and ours by "
             f"{ep_ours:+.1f} %") in readme
+
+
+def test_readme_quotes_the_broken_pairs_kept_apart(page, readme):
+    label = "broken pairs never touch again (not physical)"
+    thesis = _choice(page, label)
+    small = _choice((ROOT / "docs" / "thesis-studies.md").read_text(), label)
+    assert (f"the broken pairs move f_c by {thesis:+.1f} % at thesis size and "
+            f"{small:+.1f} % on the small specimen") in readme
+    m = re.search(r"At its peak [\d,]+ pairs touch \((\d+\.\d) % of its bonds\), where the "
+                  r"thesis' Table 5.2 counts 617 load-carrying contacts at the same E_b "
+                  r"\((\d+\.\d\d) % of", page)
+    assert m, "the page does not set the touching pairs beside Table 5.2"
+    assert (f"{m.group(1)} % of our reference run's bonds have their pair touching where "
+            f"the thesis' Table 5.2 counts load-carrying contacts for {m.group(2)} % of "
+            "its bonds") in readme

@@ -436,3 +436,39 @@ def test_the_gap_sets_the_contact_studies_beside_the_thesis_tables():
     del rows[p.by_study["mu_pp"][0][0]]
     assert list(contact_changes(studies.StudyResults(p, rows, "x", []))) == \
         ["particle Young's modulus (Table 5.6)"]
+
+
+def test_broken_pairs_kept_apart_is_a_run_option_and_a_measured_cause():
+    from dem.lab.study_gaps import gaps_section
+
+    apart = studies.make_run("thesis", 0, {"broken_pairs": "apart"}, packing=1)
+    ref = studies.make_run("thesis", 0, {}, packing=1)
+    assert apart.key() != ref.key() and apart.option("broken_pairs") == "apart"
+    assert apart.material() == ref.material() and "broken_pairs = apart" in apart.label()
+    with pytest.raises(InputError, match="broken_pairs = 'glued' is not one of"):
+        studies.make_run("thesis", 0, {"broken_pairs": "glued"})
+    p = studies.plan(["choices"], "thesis", noise_seeds=2)
+    assert p.choices["broken pairs never touch again (not physical)"] == [apart]
+    eps = np.linspace(0.0, 1.5e-3, 151)
+    curve = {"curve_strain": eps.tolist(),
+             "curve_stress_MPa": (33.82 * np.sin(eps / 1.5e-3 * np.pi / 2)).tolist()}
+
+    def row(fc: float) -> dict:
+        return {"f_c (MPa)": fc, "E_c(0.4) (GPa)": 26.0, "nu(0.4)": 0.184,
+                "eps_c": 0.0015, "contacts_at_peak": 5966, "bonds": 97380, **curve}
+
+    rows = {r: row(33.82 + r.seed) for r in p.packings + p.noise}
+    rows[ref] = row(33.82)
+    rows[apart] = row(28.52)
+    text = "\n".join(gaps_section(studies.StudyResults(p, rows, "x", []), None, "f"))
+    assert "| contacts of broken pairs | broken pairs kept apart" in text
+    assert "take our reference run's f_c from 33.82 to 28.52 MPa (-15.7 % over the " \
+        "paired draws)" in text
+    # 20,561 particles (Table 4.1) with 9.58 bonds each: 98,487 bonds
+    assert "At its peak 5,966 pairs touch (6.1 % of its bonds), where the thesis' Table 5.2 " \
+        "counts 617 load-carrying contacts at the same E_b (0.63 % of the about 98,487 " \
+        "bonds" in text
+    assert "the thesis' f_c lies between ours with and without them" in text  # 30.95 MPa
+    assert "the broken pairs kept apart (-15.7 %, not a physical model)" in text
+    # without the thesis' contact studies beside ours, the gap is not laid at the contacts
+    assert "it stays open" in text and "most likely in how the thesis' contacts" not in text

@@ -65,7 +65,8 @@ def test_the_start_of_loading_section_reads_both_rates(tmp_path):
     from dem.lab import studies
     from dem.lab.study_diagnostics import initial_section
 
-    p = studies.plan(None, "small", noise_seeds=2)
+    assert not studies.plan(None, "small", noise_seeds=2).initial  # only when asked
+    p = studies.plan(None, "small", noise_seeds=2, initial=True)
     assert set(p.initial) == set(studies.INITIAL_RATES)
     slow, fast = p.initial[0.01], p.initial[1.0]
     assert fast.until_strain == slow.until_strain == studies.INITIAL_STRAIN
@@ -73,7 +74,7 @@ def test_the_start_of_loading_section_reads_both_rates(tmp_path):
     assert fast.key() != studies.make_run("small", 0, {}).key() and fast.changes == ()
     assert (fast.sample_every(), slow.sample_every()) == (10, 1000)
     assert not studies.plan(["nu_b"]).initial and studies.plan(["initial"]).initial
-    assert not studies.plan(None, "thesis", noise_seeds=2).initial  # 0.9 M steps there
+    assert not studies.plan(None, "thesis", noise_seeds=2, initial=True).initial  # 0.9 M
     with pytest.raises(InputError, match="until_strain"):
         studies.make_run("small", 0, {}, until_strain=2.0)
     eps = np.linspace(0.0, 3e-4, 301)

@@ -62,7 +62,8 @@ CHOICES = {"dt 2e-7 s": {"dt": 2e-7}, "strain rate 0.5 /s": {"strain_rate": 0.5}
            "clipped (\"capped\") strength draw": {"strengths": "capped"},
            "no plate friction": {"mu_pg": 0.0},
            "contacts on the full overlap after a break": {"reference_overlap": "none"},
-           "plates 10 times stiffer": {"E_g": 2000e9}}
+           "plates 10 times stiffer": {"E_g": 2000e9},
+           "broken pairs never touch again (not physical)": {"broken_pairs": "apart"}}
 #: the start of loading at two strain rates (1/s; thesis Fig 4.18: 100 and 1 mm/s per
 #: plate on its 200 mm specimen), each run only to ``INITIAL_STRAIN`` (the measured strain,
 #: which lags the plate travel while the plates seat) and sampled every
@@ -71,6 +72,12 @@ CHOICES = {"dt 2e-7 s": {"dt": 2e-7}, "strain rate 0.5 /s": {"strain_rate": 0.5}
 INITIAL_RATES = (1.0, 0.01)
 INITIAL_STRAIN = 3e-4
 INITIAL_SAMPLES = 300
+#: run options a run's changes may carry besides the material's fields (name -> allowed
+#: values): ``broken_pairs = "apart"`` gives every bonded pair a reference overlap of 1 m
+#: (:meth:`dem.Simulation.set_reference_overlaps`), so a pair whose bond breaks never
+#: touches again; not a physical model (its particles pass through each other), but the
+#: measure of what the contacts of broken pairs hold up
+RUN_OPTIONS = {"broken_pairs": ("apart",)}
 #: what ``only`` may name besides the studies: the model choices, Table 4.2's fabric and
 #: the start of loading at two rates
 PSEUDO_STUDIES = ("choices", "fabric", "initial")
@@ -154,7 +161,12 @@ class Run:
     until_strain: float = 0.0
 
     def material(self) -> BondedMaterial:
-        return BondedMaterial.reference(seed=self.seed, **dict(self.changes))
+        return BondedMaterial.reference(seed=self.seed, **{
+            k: v for k, v in self.changes if k not in RUN_OPTIONS})
+
+    def option(self, name: str) -> str | None:
+        """The value of the run option ``name`` (:data:`RUN_OPTIONS`), None when unset."""
+        return dict(self.changes).get(name)
 
     def sample_every(self) -> int:
         """Steps between samples: about :data:`INITIAL_SAMPLES` over a plate travel of
@@ -177,6 +189,9 @@ class Run:
                 "material": mat, "stop": self.stop().__dict__}
         if self.until_strain:
             desc["sample_every"] = self.sample_every()
+        opts = {k: v for k, v in self.changes if k in RUN_OPTIONS}
+        if opts:
+            desc["run_options"] = opts
         if self.specimen != "moulded":  # the moulded runs cached before keep their keys
             desc["specimen"] = self.specimen
         if self.specimen == "cored":
@@ -203,6 +218,9 @@ def make_run(size: str, seed: int, changes: dict[str, float],
         raise InputError(f"size = {size!r} is not one of {tuple(SIZES)}")
     if specimen not in SPECIMENS:
         raise InputError(f"specimen = {specimen!r} is not one of {SPECIMENS}")
+    for name, allowed in RUN_OPTIONS.items():
+        if name in changes and changes[name] not in allowed:
+            raise InputError(f"{name} = {changes[name]!r} is not one of {allowed}")
     base = BondedMaterial.reference().as_dict()
     kept = tuple(sorted((k, v if isinstance(v, str) else float(v))
                         for k, v in changes.items() if base.get(k) != v))
@@ -262,6 +280,8 @@ def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
     specimen = run_specimen(run, cache)
     t0 = time.perf_counter()
     test = CompressionTest(specimen, run.material(), sample_every=run.sample_every())
+    if run.option("broken_pairs") == "apart":
+        test.sim.set_reference_overlaps(test.bonds.i, test.bonds.j, 1.0)
     if run.until_strain:
         row = _initial_row(run, test, code, t0)
         _write(path, row)
@@ -409,11 +429,12 @@ def _values(study: ThesisStudy, all_values: bool = True) -> list[float]:
 
 def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
          noise_seeds: int = NOISE_SEEDS, all_values: bool = False,
-         choice_draws: int = 1) -> StudyPlan:
+         choice_draws: int = 1, initial: bool = False) -> StudyPlan:
     """The runs of the studies ``only`` (ids; default all runnable ones at ``size``);
     the values of :data:`EXPENSIVE` only with ``all_values``; each model choice on the
     first ``choice_draws`` strength draws of the scatter (1 to ``noise_seeds``), each
-    paired with its own reference run."""
+    paired with its own reference run; the start of loading at two rates (Fig 4.18, small
+    specimen only) when ``only`` names ``"initial"`` or with ``initial``."""
     if size not in SIZES:
         raise InputError(f"size = {size!r} is not one of {tuple(SIZES)}")
     if int(seeds) < 1 or int(noise_seeds) < 1:
@@ -426,7 +447,9 @@ def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
     explicit = list(only) if only else []
     with_choices = not explicit or "choices" in explicit
     with_fabric = not explicit or "fabric" in explicit
-    with_initial = not explicit or "initial" in explicit
+    # the start of loading (its 0.01 /s run alone is about 13 CPU minutes) only when
+    # named, or with ``initial`` (the page, which runs nothing, plans it so)
+    with_initial = initial or "initial" in explicit
     only = [n for n in explicit if n not in PSEUDO_STUDIES]
     if explicit:
         chosen = []
@@ -487,7 +510,8 @@ def default_cache() -> Path:
 
 def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds: int = 1,
                 noise_seeds: int = NOISE_SEEDS, all_values: bool = False,
-                choice_draws: int = 1, rerun_stale: bool = False, report_only: bool = False,
+                choice_draws: int = 1, initial: bool = False, rerun_stale: bool = False,
+                report_only: bool = False,
                 cache: str | Path | None = None,
                 processes: int | None = None, scheduler=None,
                 log: Callable[[str], None] | None = print) -> StudyResults:
@@ -498,7 +522,7 @@ def run_studies(only: Iterable[str] | None = None, size: str = "small", *, seeds
     ``report_only`` runs nothing and returns what the cache holds."""
     from ..sweep import run_sweep
 
-    p = plan(only, size, seeds, noise_seeds, all_values, choice_draws)
+    p = plan(only, size, seeds, noise_seeds, all_values, choice_draws, initial)
     cache = Path(cache or default_cache())
     code = code_hash()
     rows, todo, stale = _cached(p, cache, code, rerun_stale)
@@ -586,8 +610,8 @@ def cached_results(size: str = "small", *, seeds: int = 1, noise_seeds: int = NO
     no cached run is left out of the plan and named in ``missing``, so a page written
     after ``--only X`` still carries every study run before."""
     res = run_studies(None, size, seeds=seeds, noise_seeds=noise_seeds,
-                      all_values=all_values, choice_draws=choice_draws, report_only=True,
-                      cache=cache, log=None)
+                      all_values=all_values, choice_draws=choice_draws, initial=True,
+                      report_only=True, cache=cache, log=None)
     p = res.plan
     have = {sid for sid, runs in p.by_study.items()
             if any(r in res.rows for value in runs for r in value)}

@@ -4,6 +4,7 @@
   dem studies --only S_T,S_S          two studies
   dem studies --choice-draws 5        each model choice on five strength draws, paired
   dem studies --size thesis           E_b, S_T, S_S, eta, lam, CoV, E_p, mu_pp at thesis size
+  dem studies --only initial          Fig 4.18: the start of loading at 1 and 0.01 /s (long)
   dem studies --list                  the studies, with the thesis' figures and tables
   dem studies --choice-draws 5 --cache docs/studies/records --out docs
                                       the committed page again, from its committed records
@@ -98,8 +99,9 @@ def main(args: argparse.Namespace) -> int:
                   else "")
                + (f" --choice-draws {args.choice_draws}" if args.choice_draws != 1 else "")
                + (f" --cache {args.cache}" if args.cache else ""))
-        # the page carries every study cached at this size, not only those just run
-        shown = res if not only else cached_results(
+        # the page carries everything cached at this size, not only what was just run
+        # (Fig 4.18's runs too, which only --only initial runs)
+        shown = cached_results(
             args.size, seeds=args.seeds, noise_seeds=args.noise_seeds,
             all_values=args.all_values, choice_draws=args.choice_draws, cache=args.cache)
         page = write_report(shown, args.out, command=cmd + " --out docs")

@@ -228,7 +228,9 @@ def initial_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[s
                  f"{r:g} /s ({rows[r]['steps']:,} steps, a sample every "
                  f"{rows[r]['sample_every']:,})" for r in rates)
              + "; the strain is the measured one, which lags the plate travel while the "
-             "plates seat.", "", f"![Fig 4.18]({rel}/initial_moduli.png)", ""]
+             "plates seat. Not part of a plain `dem studies` (the 0.01 /s run alone takes "
+             "about as long as 30 of the others): `dem studies --only initial` runs them.",
+             "", f"![Fig 4.18]({rel}/initial_moduli.png)", ""]
     lines += table
     lines += ["", f"- **Fig 4.18.** The thesis: {THESIS_SAYS['4.18']}. Ours: from "
               f"{0.1 * INITIAL_AT[2]:g} to {INITIAL_AT[2]:g} strain the secant modulus's "

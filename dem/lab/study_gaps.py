@@ -153,8 +153,12 @@ GAP_CHOICES = (
      "contacts on the full overlap after a break"),
     ("plate stiffness", "plates 10 times stiffer",
      "E_g 2,000 against the thesis' 200 GPa",
-     "plates 10 times stiffer"))
+     "plates 10 times stiffer"),
+    ("contacts of broken pairs", "broken pairs never touch again (not physical)",
+     "broken pairs kept apart once their bond breaks (not a physical model: what their "
+     "contacts hold up) against touching", "the broken pairs kept apart"))
 _NOT_THE_THESIS = ("plate friction", "strength draw")
+_NOT_PHYSICAL = ("contacts of broken pairs",)
 #: the thesis' studies of the non-bonded contacts set beside ours in the gap table: (study
 #: id, label, the value compared, the value it is compared with; the thesis' units)
 CONTACT_STUDIES = (("mu_pp", "particle friction (Table 5.7)", 0.1, 1.0),
@@ -203,7 +207,8 @@ def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults
     name = {c[0]: c[3] for c in GAP_CHOICES}
 
     def item(k: str) -> str:
-        off = ", not the thesis' input" if k in _NOT_THE_THESIS else ""
+        off = (", not the thesis' input" if k in _NOT_THE_THESIS else
+               ", not a physical model" if k in _NOT_PHYSICAL else "")
         return f"{name[k]} ({pct(moves[k])}{off})"
 
     big = [k for k, v in moves.items() if abs(v) > band]
@@ -215,7 +220,9 @@ def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults
                  "only with " + ", ".join(item(k) for k in big) + ". ")
         toward = [name[k] for k in big if moves[k] * (mean / th - 1) < 0]
         if toward and len(toward) < len(big):
-            text += ("Of these only " + " and ".join(toward) + " move it toward the "
+            listed = (", ".join(toward[:-1]) + " and " + toward[-1] if len(toward) > 1
+                      else toward[0])
+            text += ("Of these only " + listed + " move it toward the "
                      "thesis' value. ")
     if small:
         text += ("The others move it less: " + ", ".join(item(k) for k in small) + ". ")
@@ -240,6 +247,37 @@ def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults
                     "mould's ordering. " if wall_ruled_out else
                     "beyond twice the scatter between packings: the layer the mould orders "
                     "moves f_c. "))
+    apart = moves.get("contacts of broken pairs")
+    brackets = False  # the thesis' f_c between ours with and without broken pairs' contacts
+    fewer = float("nan")  # how many times fewer contacts per bond the thesis counts
+    less = False  # the thesis' contact studies move its f_c less than ours
+    ref = res.rows.get(res.plan.noise[0], {})
+    runs = res.plan.choices.get(next(c[1] for c in GAP_CHOICES
+                                     if c[0] == "contacts of broken pairs"), [])
+    first = res.rows.get(runs[0], {}) if runs else {}
+    if apart is not None and "contacts_at_peak" in ref and fc in first:
+        f_ref, f_apart = ref[fc], first[fc]
+        e_b = thesis_studies()["E_b"]
+        table_5_2 = dict(zip(e_b.values, e_b.table.get("load_carrying_contacts_at_peak", ())))
+        theirs = table_5_2.get(e_b.reference_value)
+        text += (f"Kept apart once their bonds break, the broken pairs take our reference "
+                 f"run's f_c from {f_ref:.2f} to {f_apart:.2f} MPa ({pct(apart)} over the "
+                 "paired draws): the contacts of broken pairs hold up that much of our "
+                 "strength. ")
+        if theirs and ref.get("bonds"):
+            from .fabric import table_4_2
+
+            th_bonds = table_4_2()["n_particles"][0] * thesis_reference()[
+                "bonds_per_particle"] / 2
+            brackets = f_apart < th < f_ref
+            fewer = (ref["contacts_at_peak"] / ref["bonds"]) / (theirs / th_bonds)
+            text += (f"At its peak {ref['contacts_at_peak']:,} pairs touch "
+                     f"({100 * ref['contacts_at_peak'] / ref['bonds']:.1f} % of its bonds), "
+                     f"where the thesis' Table 5.2 counts {theirs:,.0f} load-carrying "
+                     f"contacts at the same E_b ({100 * theirs / th_bonds:.2f} % of the "
+                     f"about {th_bonds:,.0f} bonds of Table 4.1's specimen)"
+                     + (", and the thesis' f_c lies between ours with and without them. "
+                        if f_apart < th < f_ref else ". "))
     if contact:
         pairs = [(v, b, par, ours[fc], theirs[fc]) for v, b, par, ours, theirs
                  in contact.values()]
@@ -252,6 +290,14 @@ def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults
     if abs(mean / th - 1) <= max(band, 0.05):
         text += (f"The gap is within {100 * max(band, 0.05):.0f} % (the target, or twice the "
                  "scatter between packings), so there is nothing to trace at this size.")
+    elif brackets and fewer > 2 and less:
+        text += ("No model input measured here accounts for the gap, but in ours the "
+                 "contacts of broken pairs hold up more than it: the thesis counts "
+                 f"{fewer:.0f} times fewer load-carrying contacts per bond at the peak, and "
+                 "its f_c moves less with the contacts' friction and stiffness. The gap is "
+                 "most likely in how the thesis' contacts act once a bond has broken, which "
+                 "its text does not describe"
+                 + ("" if wall_ruled_out else ", or in the layer at the mould wall") + ".")
     else:
         text += ("No model input measured here accounts for the gap: it stays open, with "
                  + ("" if wall_ruled_out else "the layer at the mould wall and ")

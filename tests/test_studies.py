@@ -213,7 +213,8 @@ def test_runner_caches_each_run_and_writes_the_page(tmp_path, monkeypatch):
     start: list[str] = []
     first = studies.run_studies(["initial"], "tiny", noise_seeds=2, cache=tmp_path / "c",
                                 processes=1, log=start.append)
-    assert "2 to run" in start[0] and all("strain reached 0.0001" in x for x in start[1:3])
+    assert len(start) == 3 and "2 to run" in start[0]
+    assert all("strain reached 0.0001" in x for x in start[1:])
     for rate, run in first.plan.initial.items():
         row = first.rows[run]
         assert row["strain_rate"] == rate and "f_c (MPa)" not in row
@@ -233,9 +234,14 @@ def test_runner_caches_each_run_and_writes_the_page(tmp_path, monkeypatch):
     assert "| 0.5 |" in text and "unstable" in text
     assert "## 4.6 The reference run's secant modulus" in text
     assert "## 4.6 The start of loading at two loading rates (Fig 4.18)" not in text
-    assert "## 4.6 The start of loading at two loading rates (Fig 4.18)" in \
-        write_report(studies.cached_results("tiny", noise_seeds=2, cache=tmp_path / "c"),
-                     tmp_path / "out3").read_text()
+    fig_418 = write_report(studies.cached_results("tiny", noise_seeds=2,
+                                                  cache=tmp_path / "c"),
+                           tmp_path / "out3").read_text()
+    assert "## 4.6 The start of loading at two loading rates (Fig 4.18)" in fig_418
+    # read at the runs' own strain: every row of its table has numbers
+    assert "loaded to 0.0001 strain at 1 /s" in fig_418 and "| 0.0001 | " in fig_418
+    section = fig_418.split("(Fig 4.18)")[1].split("\n## ")[0]
+    assert "| - |" not in section and "nan" not in section
     for fig in ("secant_poisson", "radial_pairs", "bond_orientation"):
         assert (tmp_path / "out" / "studies-tiny-size" / f"{fig}.png").stat().st_size
     assert "thesis / ref" in text

@@ -33,13 +33,14 @@ def test_the_table_reads_the_curves_at_fractions_of_the_peak():
     assert f["secant_peak_strain"] == pytest.approx(5e-4, abs=1e-12)
     assert f["secant_peak_GPa"] == pytest.approx(25.0, rel=1e-12)
     assert f["nu_04"] == pytest.approx(0.2, rel=1e-12)
+    assert f["nu_08"] == pytest.approx(0.2, rel=1e-12)
     assert f["nu_peak"] == pytest.approx(0.2, rel=1e-12)
     # the pairs differ by 0.2 of their mean at every load
     assert f["pair_spread_04"] == pytest.approx(0.2, rel=1e-9)
     assert f["pair_spread_peak"] == pytest.approx(0.2, rel=1e-9)
     assert len(lines) == 2 + 6 and lines[2].startswith("| 0.1 f_c |")
     # the gauge's axial strain is half the plate travel here: its nu reads twice as high
-    assert "| 0.4 |" in lines[4] and "| 0.2 | 0.4 |" in lines[4]
+    assert "| 0.2 | 0.4 |" in lines[4]
 
 
 def test_the_orientation_table_names_the_largest_change():
@@ -75,6 +76,8 @@ def test_the_start_of_loading_section_reads_both_rates(tmp_path):
     assert (fast.sample_every(), slow.sample_every()) == (10, 1000)
     assert not studies.plan(["nu_b"]).initial and studies.plan(["initial"]).initial
     assert not studies.plan(None, "thesis", noise_seeds=2, initial=True).initial  # 0.9 M
+    with pytest.raises(InputError, match="small specimen only"):
+        studies.plan(["initial"], "thesis")
     with pytest.raises(InputError, match="until_strain"):
         studies.make_run("small", 0, {}, until_strain=2.0)
     eps = np.linspace(0.0, 3e-4, 301)

@@ -447,9 +447,12 @@ def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
     explicit = list(only) if only else []
     with_choices = not explicit or "choices" in explicit
     with_fabric = not explicit or "fabric" in explicit
-    # the start of loading (its 0.01 /s run alone is about 13 CPU minutes) only when
-    # named, or with ``initial`` (the page, which runs nothing, plans it so)
+    # the start of loading (its 0.01 /s run alone takes about 20 minutes on one core) only
+    # when named, or with ``initial`` (the page, which runs nothing, plans it so)
     with_initial = initial or "initial" in explicit
+    if "initial" in explicit and size == "thesis":
+        raise InputError("initial: the start of loading runs on the small specimen only (at "
+                         "thesis size its 0.01 /s run takes about 0.9 million steps)")
     only = [n for n in explicit if n not in PSEUDO_STUDIES]
     if explicit:
         chosen = []

@@ -158,8 +158,9 @@ def diagnostics_section(res: StudyResults, fig_dir: Path | None, rel: str) -> li
 #: the largest difference between the two rates' secants that the page reads as the same
 #: start of loading (the E_c(0.4) band of the studies' strength draws is about 2 %)
 RATE_BAND = 0.05
-#: the strains at which the start-of-loading table reads the curves
-INITIAL_AT = (2.5e-5, 5e-5, 1e-4, 2e-4, 3e-4)
+#: the strains at which the start-of-loading table reads the curves, as fractions of the
+#: strain the runs went to (2.5e-5 to 3e-4 for the page's 3e-4)
+INITIAL_AT = (1 / 12, 1 / 6, 1 / 3, 2 / 3, 1.0)
 
 
 def fluctuation(strain, stress, low: float, high: float) -> float:
@@ -198,6 +199,8 @@ def initial_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[s
     if not rows or any(row is None or "curve_strain" not in row for row in rows.values()):
         return []
     curves, fluct = {}, {}
+    upto = min(float(row.get("until_strain", INITIAL_STRAIN)) for row in rows.values())
+    at = [round(f * upto, 12) for f in INITIAL_AT]
     head = "| axial strain | " + " | ".join(
         f"secant (GPa), {rate:g} /s | nu, {rate:g} /s" for rate in rows) + " |"
     table = [head, "|---|" + "---|---|" * len(rows)]
@@ -209,21 +212,22 @@ def initial_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[s
         per_plate = 1e3 * rate * SIZES[res.plan.size][1] / 2  # mm/s
         curves[f"{rate:g} /s ({per_plate:.3g} mm/s per plate)"] = (eps, sig, rad)
         data[rate] = (eps, secant_modulus(eps, sig), poisson_ratio(eps, rad))
-        fluct[rate] = fluctuation(eps, sig, 0.1 * INITIAL_AT[2], INITIAL_AT[2])
-    for e in INITIAL_AT:
+        fluct[rate] = fluctuation(eps, sig, 0.1 * at[2], at[2])
+    for e in at:
         cells = []
         for rate in rows:
             eps, E, nu = data[rate]
             cells += [fmt(_at_strain(eps, E, e) / 1e9), fmt(_at_strain(eps, nu, e), 3)]
         table.append(f"| {e:g} | " + " | ".join(cells) + " |")
     if fig_dir is not None:
-        plot_initial_moduli(curves, fig_dir / "initial_moduli.png", upto=INITIAL_STRAIN)
+        plot_initial_moduli(curves, fig_dir / "initial_moduli.png", upto=upto)
     rates = list(rows)
     fast, slow = max(rates), min(rates)
-    apart = max(abs(_at_strain(data[slow][0], data[slow][1], e)
-                    / _at_strain(data[fast][0], data[fast][1], e) - 1) for e in INITIAL_AT[1:])
+    ratios = np.array([_at_strain(data[slow][0], data[slow][1], e)
+                       / _at_strain(data[fast][0], data[fast][1], e) - 1 for e in at[1:]])
+    apart = float(np.max(np.abs(ratios))) if np.all(np.isfinite(ratios)) else float("nan")
     lines = ["## 4.6 The start of loading at two loading rates (Fig 4.18)", "",
-             f"The reference run's packing and strength draw, loaded to {INITIAL_STRAIN:g} "
+             f"The reference run's packing and strength draw, loaded to {upto:g} "
              "strain at " + " and ".join(
                  f"{r:g} /s ({rows[r]['steps']:,} steps, a sample every "
                  f"{rows[r]['sample_every']:,})" for r in rates)
@@ -232,12 +236,13 @@ def initial_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[s
              "about as long as 30 of the others): `dem studies --only initial` runs them.",
              "", f"![Fig 4.18]({rel}/initial_moduli.png)", ""]
     lines += table
+    same = (f"; from {at[1]:g} strain on, the secant at {slow:g} /s is within "
+            f"{100 * apart:.1f} % of that at {fast:g} /s"
+            + (", so the soft start of our curve (the plates seating) is not a dynamic "
+               "effect of the loading rate." if apart < RATE_BAND else ".")
+            if np.isfinite(apart) else ".")
     lines += ["", f"- **Fig 4.18.** The thesis: {THESIS_SAYS['4.18']}. Ours: from "
-              f"{0.1 * INITIAL_AT[2]:g} to {INITIAL_AT[2]:g} strain the secant modulus's "
+              f"{0.1 * at[2]:g} to {at[2]:g} strain the secant modulus's "
               "total variation over its net change (1 for a curve that only rises) is "
-              + " and ".join(f"{fmt(fluct[r], 3)} at {r:g} /s" for r in rates)
-              + f"; from {INITIAL_AT[1]:g} strain on, the secant at {slow:g} /s is within "
-              f"{100 * apart:.1f} % of that at {fast:g} /s"
-              + (", so the soft start of our curve (the plates seating) is not a dynamic "
-                 "effect of the loading rate." if apart < RATE_BAND else "."), ""]
+              + " and ".join(f"{fmt(fluct[r], 3)} at {r:g} /s" for r in rates) + same, ""]
     return lines

@@ -96,7 +96,8 @@ def gaps_section(res: StudyResults, fig_dir: Path | None, rel: str, note: Note |
                      f"{slope:.2f} GPa per bond per particle", "-", pct(bpp_share), "-"))
     contact = contact_changes(res)
     for label, (value, base, what, ours, theirs) in contact.items():
-        rows.append((label, f"{what} {value:g} against {base:g}, one draw; the thesis' "
+        draws = "one draw" if res.plan.seeds == 1 else f"mean of {res.plan.seeds} draws"
+        rows.append((label, f"{what} {value:g} against {base:g}, {draws}; the thesis' "
                      "own f_c, E_c(0.4) and nu(0.4) move "
                      + ", ".join(pct(theirs[k]) for k in (fc, ec, nu)),
                      *(pct(ours[k]) for k in (fc, ec, nu))))
@@ -275,7 +276,8 @@ def _strength_left(packs: list[dict], moves: dict[str, float], res: StudyResults
                      f"({100 * ref['contacts_at_peak'] / ref['bonds']:.1f} % of its bonds), "
                      f"where the thesis' Table 5.2 counts {theirs:,.0f} load-carrying "
                      f"contacts at the same E_b ({100 * theirs / th_bonds:.2f} % of the "
-                     f"about {th_bonds:,.0f} bonds of Table 4.1's specimen)"
+                     f"about {th_bonds:,.0f} bonds of Table 4.1's specimen; ours counts every "
+                     "touching pair, the thesis does not define its count)"
                      + (", and the thesis' f_c lies between ours with and without them. "
                         if f_apart < th < f_ref else ". "))
     if contact:

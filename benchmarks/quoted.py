@@ -8,7 +8,11 @@ fresh machine):
 - ``case_h``: ``python examples/calibration.py`` (the thesis relations, refined, for
   the 10, 55 and 100 MPa targets);
 - ``frp``: ``python examples/frp_single_shear.py`` on its quick and its default block,
-  ``--quick --sensitivity``, and the quick block pulled at 20 and 50 mm/s.
+  ``--quick --sensitivity``, and the quick block pulled at 20 and 50 mm/s;
+- ``load_share``: ``python -m benchmarks.load_share`` (what share of the axial load the
+  contacts carry) on the studies' reference run at both sizes, and on the small one with
+  a particle friction of 0.1 and with E_p 10 GPa, one numba thread each, on the
+  specimens of the studies' records (packed again where absent).
 
 The rows they write (``bulk_properties.csv``, ``bond_models.csv``, ``calibration.csv``,
 ``summary.json``, ``sensitivity.csv``) go into the benchmarks' sections; README and
@@ -18,6 +22,7 @@ the FRP example's ``markdown_runs`` and ``markdown_sensitivity`` render from the
 ``tests/test_quoted_tables.py`` holds the two to each other.
 
     python -m benchmarks.run --only case_g,case_h,frp    # about 30 minutes on two cores
+    python -m benchmarks.run --only load_share           # about 6 minutes, one core
 """
 
 from __future__ import annotations
@@ -113,3 +118,29 @@ def bench_case_h(quick: bool) -> dict:
 def bench_frp(quick: bool) -> dict:
     """The FRP single-shear example's tables (``quick``: its quick block alone)."""
     return _section({"quick": FRP["quick"]} if quick else FRP)
+
+
+#: the load-share runs: name -> ``benchmarks.load_share`` arguments
+LOAD_SHARE = {"small": ["--size", "small"],
+              "small_mu_pp_0.1": ["--size", "small", "--changes", "mu_pp=0.1"],
+              "small_E_p_10": ["--size", "small", "--changes", "E_p=1e10"],
+              "thesis": ["--size", "thesis"]}
+
+
+def bench_load_share(quick: bool) -> dict:
+    """Each :data:`LOAD_SHARE` run's JSON line (``quick``: the small reference alone),
+    with the command and its wall seconds."""
+    out, commands = {}, []
+    for name, args in ({"small": LOAD_SHARE["small"]} if quick else LOAD_SHARE).items():
+        argv = ["-m", "benchmarks.load_share", *args, "--cache", "docs/studies/records"]
+        t = time.perf_counter()
+        p = subprocess.run([sys.executable, *argv], cwd=ROOT, capture_output=True, text=True,
+                           env={**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_NUM_THREADS": "1"})
+        if p.returncode:
+            raise RuntimeError(f"load_share {' '.join(args)}: exit status {p.returncode}\n"
+                               f"{p.stderr[-2000:]}")
+        out[name] = json.loads(p.stdout.strip().splitlines()[-1])
+        commands.append({"run": name, "command": "python " + " ".join(argv),
+                         "wall_s": round(time.perf_counter() - t, 1)})
+    out["commands"] = commands
+    return out

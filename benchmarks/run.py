@@ -52,7 +52,7 @@ import dem
 from benchmarks.figures import write_figures
 from benchmarks.large import bench_large
 from benchmarks.packing import bench_packing
-from benchmarks.quoted import bench_case_g, bench_case_h, bench_frp
+from benchmarks.quoted import bench_case_g, bench_case_h, bench_frp, bench_load_share
 from benchmarks.scenes import RADIUS, bonded_specimen, fcc_cylinder
 from dem.io.files import write_text_atomic
 
@@ -730,7 +730,7 @@ SECTIONS = {"kernel": bench_kernel, "vector_width": bench_vector_width,
             "energy": bench_energy, "compress": bench_compress,
             "reference": bench_reference, "compress_accuracy": bench_compress_accuracy,
             "packing": bench_packing, "large": bench_large, "case_g": bench_case_g,
-            "case_h": bench_case_h, "frp": bench_frp}
+            "case_h": bench_case_h, "frp": bench_frp, "load_share": bench_load_share}
 
 
 # ----------------------------------------------------------------------------- report

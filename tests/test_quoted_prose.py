@@ -93,3 +93,29 @@ def test_readme_quotes_the_broken_pairs_kept_apart(page, readme):
     assert (f"{m.group(1)} % of our reference run's bonds have their pair touching where "
             f"the thesis' Table 5.2 counts load-carrying contacts for {m.group(2)} % of "
             "its bonds") in readme
+
+
+def test_the_load_shares_quoted_are_the_recorded_ones(readme):
+    """README's and the notes' shares of the axial load the contacts carry at the peak are
+    those of the benchmarks' ``load_share`` section (``python -m benchmarks.run --only
+    load_share``)."""
+    import json
+
+    sec = json.loads((ROOT / "benchmarks" / "results.json").read_text())["sections"][
+        "load_share"]
+    assert not sec["quick"]
+    runs = sec["result"]
+    share = {k: 100 * (1 - v["at_peak"]["bonds"]) for k, v in runs.items() if k != "commands"}
+    for v in (runs[k]["at_peak"] for k in share):  # "all of them broken bonds"
+        assert v["n_contacts"] == v["n_contacts_once_bonded"] > 0
+    assert (f"carry under 0.4 % of the axial load at the peak ({share['thesis']:.2f} % at "
+            f"thesis size, {share['small']:.2f} % on the small specimen") in readme
+    notes = " ".join((ROOT / "dem" / "lab" / "data" / "study_notes.toml").read_text().split())
+    assert (f"carry {share['small']:.2f} % of the axial load at the peak at friction 1 and "
+            f"{share['small_mu_pp_0.1']:.2f} % at 0.1") in notes
+    assert (f"carry {share['small']:.2f} % of the axial load at the peak at 40 GPa and "
+            f"{share['small_E_p_10']:.2f} % at 10 GPa") in notes
+    assert f"touching pairs carry {share['thesis']:.2f} % of the axial load at the peak" \
+        in notes
+    assert f"touching pairs carry {share['small']:.2f} % of the axial load at the peak" \
+        in notes

@@ -1,7 +1,7 @@
 """The figures README's paragraph on the thesis-size gap quotes are the thesis-size study
 page's (docs/thesis-studies-thesis-size.md, itself held to its records by
-tests/test_study_page.py): each is read off the page and looked for in README as README
-words it."""
+tests/test_study_page.py), and docs/lab.md's "What moves f_c" the small page's: each is
+read off the page and looked for in the prose as the prose words it."""
 
 from __future__ import annotations
 
@@ -119,3 +119,31 @@ def test_the_load_shares_quoted_are_the_recorded_ones(readme):
         in notes
     assert f"touching pairs carry {share['small']:.2f} % of the axial load at the peak" \
         in notes
+
+
+def _choice_p(page: str, label: str) -> float:
+    """The paired t-test's p of a model choice in the page's "What moves f_c" table."""
+    row = next(line for line in page.splitlines() if line.startswith(f"| {label} |"))
+    return float(row.split("|")[5])
+
+
+def test_lab_md_quotes_the_model_choices_of_the_small_page():
+    page = (ROOT / "docs" / "thesis-studies.md").read_text()
+    lab = " ".join((ROOT / "docs" / "lab.md").read_text().split())
+    clipped = _choice(page, 'clipped ("capped") strength draw')
+    apart = _choice(page, "broken pairs never touch again (not physical)")
+    friction = _choice(page, "no plate friction")
+    full = _choice(page, "contacts on the full overlap after a break")
+    inc = _choice(page, "incremental TBBM (the thesis' scheme)")
+    assert (f"The clipped strength draw ({clipped:+.1f} %), the broken pairs kept apart once "
+            f"their bonds break ({apart:+.1f} %;") in lab
+    assert (f"and no plate friction ({friction:+.1f} %) move f_c most, contacts on the full "
+            f"overlap after a break {full:+.1f} % and the incremental formulation "
+            f"{inc:+.1f} % (on every draw)") in lab
+    # "on every draw": the incremental formulation's whole range of changes is below zero
+    row = next(x for x in page.splitlines()
+               if x.startswith("| incremental TBBM (the thesis' scheme) |"))
+    assert float(re.search(r"to ([-+]\d+\.\d) %\)", row.split("|")[4]).group(1)) < 0
+    ps = [_choice_p(page, k) for k in ("strain rate 0.5 /s", "plates 10 times stiffer",
+                                       "dt 2e-7 s")]
+    assert f"(p {min(ps):.2f}-{max(ps):.2f})" in lab

@@ -19,26 +19,21 @@ import numpy as np
 
 
 def main(argv=None) -> int:
-    from dem.lab import CompressionTest
-    from dem.lab.studies import STOP, default_cache, make_run, run_specimen
+    from benchmarks.study_probe import nearest, once_bonded, rising_04_and_peak, study_test
+    from dem.lab.studies import STOP
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", default="thesis", choices=("small", "thesis"))
     ap.add_argument("--E-b", type=float, default=80.0, help="bond Young's modulus (GPa)")
     ap.add_argument("--cache", default=None, help="the studies' cache (default: theirs)")
     a = ap.parse_args(argv)
-    run = make_run(a.size, 0, {"E_b": a.E_b * 1e9}, packing=1)
-    test = CompressionTest(run_specimen(run, a.cache or default_cache()), run.material())
-    n = test.sim.state.n
-    bonded = np.sort(np.minimum(test.bonds.i, test.bonds.j) * n
-                     + np.maximum(test.bonds.i, test.bonds.j))
+    test = study_test(a.size, 0, {"E_b": a.E_b * 1e9}, a.cache)
+    was = once_bonded(test)
     samples = {}
 
     def count(sim) -> None:
         i, j, _, force = test.contacts.contacts()
-        keys = np.minimum(i, j) * n + np.maximum(i, j)
-        at = np.minimum(np.searchsorted(bonded, keys), max(bonded.size - 1, 0))
-        once = bonded[at] == keys if bonded.size else np.zeros(keys.size, bool)
+        once = was(i, j)
         loaded = np.linalg.norm(np.asarray(force, float).reshape(-1, 3), axis=1) > 1.0
         samples[sim.step_count] = (int(np.count_nonzero(once)), int(np.count_nonzero(~once)),
                                    int(np.count_nonzero(loaded)))
@@ -46,13 +41,10 @@ def main(argv=None) -> int:
     test.sim.add_operation(count, test.sample_every)
     res = test.run(STOP)
     s = res.series
-    kp = int(np.argmax(s["stress"]))
-    k04 = int(np.argmax(s["stress"][:kp + 1] >= 0.4 * s["stress"][kp]))
     out = {"size": a.size, "E_b_GPa": a.E_b, "f_c_MPa": round(res.bulk.f_c / 1e6, 3),
            "bonds": int(test.n_bonds0)}
-    for name, k in (("at_0.4_fc", k04), ("at_peak", kp)):
-        step = min(samples, key=lambda m: abs(m - int(s["step"][k])))
-        once, never, loaded = samples[step]
+    for name, k in rising_04_and_peak(s).items():
+        once, never, loaded = nearest(samples, s["step"][k])
         out[name] = {"broken": int(test.n_bonds0 - s["bonds_intact"][k]),
                      "touching": once + never, "bonded_once": once, "never_bonded": never,
                      "over_1_N": loaded}

@@ -52,8 +52,8 @@ def parse_changes(items: list[str]) -> dict[str, float]:
 
 
 def main(argv=None) -> int:
-    from dem.lab import CompressionTest
-    from dem.lab.studies import STOP, default_cache, make_run, run_specimen
+    from benchmarks.study_probe import nearest, once_bonded, rising_04_and_peak, study_test
+    from dem.lab.studies import STOP
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--size", default="thesis", choices=("small", "thesis"))
@@ -64,14 +64,12 @@ def main(argv=None) -> int:
     ap.add_argument("--apart", action="store_true",
                     help="broken pairs never touch again (what their contacts are worth)")
     a = ap.parse_args(argv)
-    run = make_run(a.size, a.seed, parse_changes(a.changes), packing=1)
-    test = CompressionTest(run_specimen(run, a.cache or default_cache()), run.material())
+    test = study_test(a.size, a.seed, parse_changes(a.changes), a.cache)
     st = test.sim.state
-    n = st.n
     law = test.bonds
     if a.apart:
         test.sim.set_reference_overlaps(law.i, law.j, 1.0)
-    once = np.sort(np.minimum(law.i, law.j) * n + np.maximum(law.i, law.j))
+    once_bonded_pair = once_bonded(test)
     z0 = st.pos[:, 2]
     planes = z0.min() + PLANES * (z0.max() - z0.min())
     samples: dict[int, dict[str, float]] = {}
@@ -90,9 +88,7 @@ def main(argv=None) -> int:
         nrm = d / np.maximum(np.linalg.norm(d, axis=1), 1e-30)[:, None]
         fn = np.sum(fi * nrm, axis=1)[:, None] * nrm  # normal part of the force on i
         ft = fi - fn
-        keys = np.minimum(ci, cj) * n + np.maximum(ci, cj)
-        at = np.minimum(np.searchsorted(once, keys), max(once.size - 1, 0))
-        was = once[at] == keys if once.size else np.zeros(keys.size, bool)
+        was = once_bonded_pair(ci, cj)
         cross_c, up_c = _crossing(z, ci, cj, planes)
         # force on j is -f_i: on the upper particle, -f_i where j is above, f_i where i is
         sgn = -up_c
@@ -112,15 +108,14 @@ def main(argv=None) -> int:
     test.sim.add_operation(share, test.sample_every)
     res = test.run(STOP)
     s = res.series
-    kp = int(np.argmax(s["stress"]))
-    k04 = int(np.argmax(s["stress"][:kp + 1] >= 0.4 * s["stress"][kp]))
+    at = rising_04_and_peak(s)
     out = {"size": a.size, "seed": a.seed, "changes": parse_changes(a.changes),
            "broken_pairs_apart": bool(a.apart),
            "f_c_MPa": round(res.bulk.f_c / 1e6, 3), "bonds": int(test.n_bonds0),
-           "plate_load_kN_at_peak": round(float(s["stress"][kp]) * test.area / 1e3, 2)}
-    for name, k in (("at_0.4_fc", k04), ("at_peak", kp)):
-        step = min(samples, key=lambda m: abs(m - int(s["step"][k])))
-        row = samples[step]
+           "plate_load_kN_at_peak": round(float(s["stress"][at["at_peak"]]) * test.area
+                                          / 1e3, 2)}
+    for name, k in at.items():
+        row = nearest(samples, s["step"][k])
         out[name] = {key: (round(v, 4) if isinstance(v, float) else v)
                      for key, v in row.items()}
         out[name]["broken"] = int(test.n_bonds0 - s["bonds_intact"][k])

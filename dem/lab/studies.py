@@ -330,9 +330,7 @@ def run_case(size: str, seed: int, changes: dict, cache: str, code: str,
            "bonds_per_particle": res.info["bonds_per_particle"],
            "failure_plane_deg": plane, "steps": res.info["steps"],
            "wall_s": time.perf_counter() - t0, "stopped": res.info["stopped"],
-           "curve_strain": s["strain"].round(8).tolist(),
-           "curve_stress_MPa": (s["stress"] / 1e6).round(5).tolist(),
-           **_diagnostics(res, orientation)}
+           **_curves(s), **_diagnostics(res, orientation)}
     _write(path, row)
     return row
 
@@ -343,21 +341,26 @@ DIAGNOSTICS = ("curve_radial_strain", "curve_radial_pairs", "curve_gauge_strain"
                "inclination_shares_before", "inclination_shares_at_peak")
 
 
+def _curves(s: dict, digits: int = 8) -> dict:
+    """A run's curves for its record, at its samples: the axial strain (``digits``
+    decimals), the stress (MPa, ``digits - 3``), the radial strain and the middle-third
+    gauge's axial strain."""
+    return {"curve_strain": s["strain"].round(digits).tolist(),
+            "curve_stress_MPa": (s["stress"] / 1e6).round(digits - 3).tolist(),
+            "curve_radial_strain": s["radial_strain"].round(digits).tolist(),
+            "curve_gauge_strain": s["gauge_strain"].round(digits).tolist()}
+
+
 def _initial_row(run: Run, test, code: str, t0: float) -> dict:
     """The record of a run of the start of loading (thesis Fig 4.18): the curves only
     (strain, stress, the radial and the gauge's strains), no bulk properties."""
     res = test.run(run.stop())
-    s = res.series
     return {"size": run.size, "seed": run.seed, "packing": run.packing,
             "specimen": run.specimen, "machine": platform.machine(),
             "changes": dict(run.changes), "code": code, "until_strain": run.until_strain,
             "sample_every": run.sample_every(), "strain_rate": run.material().strain_rate,
             "steps": res.info["steps"], "wall_s": time.perf_counter() - t0,
-            "stopped": res.info["stopped"],
-            "curve_strain": s["strain"].round(10).tolist(),
-            "curve_stress_MPa": (s["stress"] / 1e6).round(6).tolist(),
-            "curve_radial_strain": s["radial_strain"].round(10).tolist(),
-            "curve_gauge_strain": s["gauge_strain"].round(10).tolist()}
+            "stopped": res.info["stopped"], **_curves(res.series, digits=10)}
 
 
 def has_diagnostics(row: dict) -> bool:
@@ -367,16 +370,13 @@ def has_diagnostics(row: dict) -> bool:
 
 
 def _diagnostics(res, orientation) -> dict:
-    """The :data:`DIAGNOSTICS` fields of a run: the radial strain from the pairs' mean
-    diameter and each pair's own, the middle-third gauge's axial strain (all at the
-    curve's samples), and the intact bonds' shares in each 10-degree bin of inclination
-    to the loading axis before loading and at the peak."""
+    """The :data:`DIAGNOSTICS` fields of a run besides :func:`_curves`' two: each radial
+    pair's strain (at the curve's samples) and the intact bonds' shares in each 10-degree
+    bin of inclination to the loading axis before loading and at the peak."""
     s = res.series
     pairs = sorted((c for c in s if c.startswith("radial_strain_pair_")),
                    key=lambda c: int(c.rsplit("_", 1)[1]))
-    return {"curve_radial_strain": s["radial_strain"].round(8).tolist(),
-            "curve_radial_pairs": [s[c].round(8).tolist() for c in pairs],
-            "curve_gauge_strain": s["gauge_strain"].round(8).tolist(),
+    return {"curve_radial_pairs": [s[c].round(8).tolist() for c in pairs],
             "inclination_shares_before": [round(float(v), 6) for v in
                                           res.info["bond_inclination_share_10deg"]],
             "inclination_shares_at_peak": [round(float(v), 6) for v in orientation.shares]}
@@ -404,9 +404,6 @@ class StudyPlan:
     #: of ``noise`` (``choice_draws`` of them), each paired with its own reference run
     choices: dict[str, list[Run]] = field(default_factory=dict)
     fabric: bool = False  # Table 4.2's three specimens' bond counts (Figs 4.8-4.9)
-    #: the reference run (packing 1, strength seed 0), whose record must hold the
-    #: :data:`DIAGNOSTICS` (the page's Chapter 4 figures); None when not planned
-    reference: Run | None = None
     #: the start of loading at each of :data:`INITIAL_RATES` (thesis Fig 4.18)
     initial: dict[float, Run] = field(default_factory=dict)
     #: the reference runs of the other sizes' packings (the size effect of the gap page)
@@ -417,6 +414,12 @@ class StudyPlan:
     #: step twice as long, both below the critical one): how far the failure's path alone
     #: moves a one-change comparison (small specimen)
     path: list[Run] = field(default_factory=list)
+
+    @property
+    def reference(self) -> Run | None:
+        """The reference run (packing 1, strength seed 0; the first of ``noise``), whose
+        record must hold the :data:`DIAGNOSTICS` (the page's Chapter 4 figures)."""
+        return self.noise[0] if self.noise else None
 
 
 def _values(study: ThesisStudy, all_values: bool = True) -> list[float]:
@@ -476,7 +479,6 @@ def plan(only: Iterable[str] | None = None, size: str = "small", seeds: int = 1,
     # the scatter a paired comparison (same packing, same draw, one change) has to beat:
     # strength draws on the one packing; and, for scale, packings and draws together
     p.noise = [add(make_run(size, k, {}, packing=1)) for k in range(int(noise_seeds))]
-    p.reference = p.noise[0]
     if with_initial and size != "thesis":  # the start of loading at two rates, packing
         # 1, strength draw 0 (at thesis size 0.01 /s takes about 0.9 million steps of
         # the 20,000-particle specimen: left out)

@@ -109,7 +109,7 @@ def orientation_table(ref: dict) -> tuple[list[str], dict]:
 def diagnostics_section(res: StudyResults, fig_dir: Path | None, rel: str) -> list[str]:
     """The page's section on the reference run's Figs 4.16, 4.17 and 4.22 (and with
     ``fig_dir`` their figures); empty where the reference run's record lacks them."""
-    ref = res.rows.get(res.plan.reference) if res.plan.reference is not None else None
+    ref = res.rows.get(res.plan.reference)
     if ref is None or "unstable" in ref or not has_diagnostics(ref):
         return []
     eps = np.asarray(ref["curve_strain"], float)
